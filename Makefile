@@ -1,0 +1,33 @@
+# The two commands a newcomer needs: `make run` and `make test` (see README.md).
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+PORT ?= 8080
+
+.PHONY: install run test lint format bench clean
+
+install: $(STAMP)
+
+$(STAMP): pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e ".[test,peers]"
+	touch $(STAMP)
+
+run: install
+	$(BIN)/workbench serve --host 127.0.0.1 --port $(PORT) --scene scenes/demo.json
+
+lint: install
+	$(BIN)/ruff check workbench tests scripts
+	$(BIN)/ruff format --check workbench tests scripts
+
+format: install
+	$(BIN)/ruff format workbench tests scripts
+	$(BIN)/ruff check --fix workbench tests scripts
+
+test: install lint
+	$(BIN)/python -m pytest -q -p no:cacheprovider
+
+clean:
+	rm -rf $(VENV) build *.egg-info
