@@ -1,0 +1,196 @@
+"""The collision world of the arm: the UR3 (camera and gripper included) against the scene's
+primitives or a perceived octree, over pinocchio's GeometryModel and coal.
+
+Motion validity is discretised by joint angle: between consecutive checks no joint moves more
+than `resolution` radians (default 0.05 rad, about 3 degrees; at the UR3's 0.5 m reach that is
+at most ~25 mm of tool travel between checks, below the 12-20 mm branch radii times two).
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from collections.abc import Iterable
+
+import numpy as np
+import pinocchio as pin
+
+from workbench.robot.ur3 import SRDF_PATH, URDF_PATH, UR3, pose_from_xyz_rpy
+from workbench.scene.model import Scene
+from workbench.world.shapes import Obstacle, octree_obstacle, scene_obstacles
+
+DEFAULT_RESOLUTION = 0.05  # rad, largest joint change between two state checks on an edge
+
+# Links that never move: their contact with static obstacles does not depend on q, and the
+# ground box touches the base by design, so they are left out of arm-vs-world pairs.
+_STATIC_LINKS = ("base_link",)
+
+
+def disabled_link_pairs(srdf_path=SRDF_PATH) -> set[frozenset[str]]:
+    """Link pairs whose self-collision is not checked, read from the SRDF."""
+    root = ET.parse(srdf_path).getroot()
+    return {
+        frozenset((e.get("link1"), e.get("link2"))) for e in root.iter("disable_collisions")
+    }
+
+
+class ArmWorld:
+    """State and motion validity of the UR3 in a world of obstacles.
+
+    Not thread-safe (pinocchio data are shared): give each thread its own world (`copy()`).
+    """
+
+    def __init__(
+        self,
+        robot: UR3,
+        obstacles: Iterable[Obstacle] = (),
+        *,
+        resolution: float = DEFAULT_RESOLUTION,
+        self_collision: bool = True,
+    ) -> None:
+        if not resolution > 0.0:
+            raise ValueError(f"resolution: must be > 0 rad, got {resolution!r}")
+        self.robot = robot
+        self.resolution = float(resolution)
+        self.self_collision = self_collision
+        self.obstacles = list(obstacles)
+        self.state_checks = 0
+        self.motion_checks = 0
+        self._build()
+
+    @classmethod
+    def from_scene(
+        cls,
+        scene: Scene,
+        robot: UR3 | None = None,
+        *,
+        resolution: float = DEFAULT_RESOLUTION,
+        include_target: bool = True,
+    ) -> ArmWorld:
+        if robot is None:
+            robot = UR3(pose_from_xyz_rpy(scene.robot.base_position, scene.robot.base_rpy))
+        return cls(robot, scene_obstacles(scene, include_target), resolution=resolution)
+
+    def with_octree(self, points_world: np.ndarray, voxel: float = 0.02) -> ArmWorld:
+        """The arm against a perceived octree (plus the static boxes, e.g. the ground, which a
+        robot cell knows without seeing), instead of the true fruits and branches."""
+        static = [o for o in self.obstacles if o.name.startswith("boxes[")]
+        return ArmWorld(
+            self.robot.copy(),
+            [*static, octree_obstacle(points_world, voxel)],
+            resolution=self.resolution,
+            self_collision=self.self_collision,
+        )
+
+    def copy(self) -> ArmWorld:
+        return ArmWorld(
+            self.robot.copy(),
+            self.obstacles,
+            resolution=self.resolution,
+            self_collision=self.self_collision,
+        )
+
+    # -- construction -------------------------------------------------------------------
+    def _build(self) -> None:
+        model = self.robot.model
+        gm = pin.buildGeomFromUrdf(model, str(URDF_PATH), pin.COLLISION)
+        arm_ids = list(range(gm.ngeoms))
+        link_of = {i: model.frames[gm.geometryObjects[i].parentFrame].name for i in arm_ids}
+        # Fixed links (camera, gripper) belong to the body of the joint that carries them.
+        body_of = {i: gm.geometryObjects[i].parentJoint for i in arm_ids}
+        baseMworld = np.linalg.inv(self.robot.base)
+        obstacle_ids = []
+        for ob in self.obstacles:
+            placement = pin.SE3(baseMworld @ ob.oMobj)
+            obstacle_ids.append(
+                gm.addGeometryObject(pin.GeometryObject(ob.name, 0, 0, placement, ob.geometry))
+            )
+        disabled = disabled_link_pairs()
+        pairs: list[tuple[int, int]] = []
+        for i in arm_ids:  # arm against the world first: that is where most contacts are
+            if link_of[i] in _STATIC_LINKS:
+                continue
+            pairs += [(i, j) for j in obstacle_ids]
+        if self.self_collision:
+            for a in arm_ids:
+                for b in arm_ids[a + 1 :]:
+                    same_body = body_of[a] == body_of[b]
+                    if not same_body and frozenset((link_of[a], link_of[b])) not in disabled:
+                        pairs.append((a, b))
+        for i, j in pairs:
+            gm.addCollisionPair(pin.CollisionPair(i, j))
+        self.geometry_model = gm
+        self.geometry_data = gm.createData()
+        self.link_of_geometry = link_of
+        self._names = [o.name for o in gm.geometryObjects]
+        for request in self.geometry_data.collisionRequests:
+            request.num_max_contacts = 1
+
+    # -- queries ------------------------------------------------------------------------
+    def is_state_valid(self, q: np.ndarray) -> bool:
+        """True when q (6,) is within the joint limits and collision-free."""
+        self.state_checks += 1
+        q = np.asarray(q, dtype=float)
+        if not self.robot.within_limits(q):
+            return False
+        return not pin.computeCollisions(
+            self.robot.model, self.robot.data, self.geometry_model, self.geometry_data, q, True
+        )
+
+    def motion_steps(self, q0: np.ndarray, q1: np.ndarray) -> int:
+        """Number of intervals for the edge q0 -> q1 at this world's resolution."""
+        return max(1, math.ceil(float(np.max(np.abs(np.asarray(q1) - q0))) / self.resolution))
+
+    def is_motion_valid(self, q0: np.ndarray, q1: np.ndarray) -> bool:
+        """True when every state on the straight joint-space edge q0 -> q1, at most
+        `resolution` rad apart and both ends included, is valid. The end is checked first and
+        the interior in bisection order, which finds a collision sooner on average."""
+        self.motion_checks += 1
+        q0 = np.asarray(q0, dtype=float)
+        q1 = np.asarray(q1, dtype=float)
+        n = self.motion_steps(q0, q1)
+        if not self.is_state_valid(q1) or not self.is_state_valid(q0):
+            return False
+        delta = q1 - q0
+        for k in _bisection_order(n):
+            if not self.is_state_valid(q0 + (k / n) * delta):
+                return False
+        return True
+
+    def colliding_pairs(self, q: np.ndarray) -> list[tuple[str, str]]:
+        """Every colliding pair at q, as (arm geometry, other geometry) names."""
+        q = np.asarray(q, dtype=float)
+        pin.computeCollisions(
+            self.robot.model, self.robot.data, self.geometry_model, self.geometry_data, q, False
+        )
+        hits = []
+        for k, cp in enumerate(self.geometry_model.collisionPairs):
+            if self.geometry_data.collisionResults[k].isCollision():
+                hits.append((self._names[cp.first], self._names[cp.second]))
+        return hits
+
+    def colliding_links(self, q: np.ndarray) -> list[tuple[str, str]]:
+        """Like `colliding_pairs`, with arm geometries named by their link."""
+        link = {self._names[i]: name for i, name in self.link_of_geometry.items()}
+        return [(link.get(a, a), link.get(b, b)) for a, b in self.colliding_pairs(q)]
+
+    def reset_counters(self) -> None:
+        self.state_checks = 0
+        self.motion_checks = 0
+
+
+def _bisection_order(n: int) -> list[int]:
+    """Interior indices 1..n-1 in breadth-first bisection order (as OMPL's
+    DiscreteMotionValidator), e.g. n=8 -> 4, 2, 6, 1, 3, 5, 7."""
+    order: list[int] = []
+    spans = [(0, n)]
+    while spans:
+        nxt = []
+        for lo, hi in spans:
+            if hi - lo < 2:
+                continue
+            mid = (lo + hi) // 2
+            order.append(mid)
+            nxt += [(lo, mid), (mid, hi)]
+        spans = nxt
+    return order
