@@ -1,0 +1,401 @@
+"""A simulated eye-in-hand RGB-D camera: exact per-pixel ray casting of the true scene in numpy.
+
+Every pixel (u, v) (integer pixel centres, the OpenCV convention) casts the camera-frame ray
+d = ((u - c_x) / f_x, (v - c_y) / f_y, 1) (OpenCV axes: x right, y down, z forward), so the ray
+parameter of a hit *is* its depth Z. Primitives are intersected analytically: fruits as spheres
+(whose silhouette is then the exact projected conic), branches as capsules, boxes as oriented
+slabs, leaves as discs. Each primitive is cast only inside the bounding box of its projection,
+and the nearest hit wins (a z-buffer on Z).
+
+Outputs (a `Frame`):
+- `color` (H, W, 3) uint8 in **BGR** order (OpenCV's), Lambert-shaded with a head light;
+- `depth` (H, W) float32 metres along the optical axis, 0 where the camera returns no depth
+  (nothing hit, Z < d_min or Z > d_max), with noise sigma = k Z^2 (a stereo camera's error grows
+  with the square of the distance) drawn from the Generator passed in;
+- `labels` (H, W) int32: which primitive each pixel sees (LABEL_* offsets + index), for tests and
+  for judging the detector against ground truth. The detector never reads it.
+
+Colours [decision]: the paper finds the target with YOLO v5; here the target is rendered red and
+the other fruits orange-yellow, so that an HSV threshold stands in for the learned detector.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from workbench.scene.model import Box, Camera, Scene, Sphere
+
+LABEL_BACKGROUND = 0
+LABEL_TARGET = 1
+LABEL_FRUIT = 100  # + index into scene.fruits
+LABEL_BRANCH = 200
+LABEL_BOX = 300
+LABEL_LEAF = 400
+
+_EPS = 1e-9
+_BOX_SIGNS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+_BOX_EDGES = [(i, j) for i in range(8) for j in range(i + 1, 8)
+              if np.sum(_BOX_SIGNS[i] != _BOX_SIGNS[j]) == 1]
+
+
+def _bgr(value: tuple[int, int, int], name: str) -> tuple[int, int, int]:
+    if len(value) != 3 or any(not (0 <= int(c) <= 255) for c in value):
+        raise ValueError(f"{name} = {value!r}: must be three integers in [0, 255] (BGR)")
+    return value
+
+
+@dataclass(frozen=True, kw_only=True)
+class RenderOptions:
+    """Rendering and sensor options. Colours are BGR triples in [0, 255].
+
+    `depth_noise_k` (1/m): depth noise sigma = k Z^2 (0.005 gives 1.25 mm at 0.5 m, 20 mm at
+    2 m, about a D435i's spread). `ambient` in [0, 1]: the unlit share of a surface's colour.
+    """
+
+    depth_noise_k: float = 0.005
+    ambient: float = 0.35
+    target_bgr: tuple[int, int, int] = (40, 40, 210)
+    fruit_bgr: tuple[int, int, int] = (20, 170, 240)
+    branch_bgr: tuple[int, int, int] = (40, 70, 110)
+    box_bgr: tuple[int, int, int] = (70, 100, 120)
+    leaf_bgr: tuple[int, int, int] = (40, 150, 50)
+    background_bgr: tuple[int, int, int] = (235, 206, 150)
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.depth_noise_k) and self.depth_noise_k >= 0):
+            raise ValueError(f"depth_noise_k = {self.depth_noise_k!r}: must be finite and >= 0")
+        if not (0.0 <= self.ambient <= 1.0):
+            raise ValueError(f"ambient = {self.ambient!r}: must lie in [0, 1]")
+        for name in ("target_bgr", "fruit_bgr", "branch_bgr", "box_bgr", "leaf_bgr",
+                     "background_bgr"):
+            _bgr(getattr(self, name), name)
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One RGB-D frame: `color` (H, W, 3) uint8 BGR, `depth` (H, W) float32 m (0 = none),
+    `labels` (H, W) int32 (LABEL_*), `oMc` (4, 4) the optical frame's world pose."""
+
+    color: np.ndarray
+    depth: np.ndarray
+    labels: np.ndarray
+    oMc: np.ndarray
+
+
+def _cos(p: np.ndarray, n: np.ndarray) -> np.ndarray:
+    """|cos| of the angle between unit normals `n` (k, 3) and the rays to points `p` (k, 3):
+    the Lambert factor of a head light."""
+    return np.abs(np.einsum("ij,ij->i", n, p)) / np.linalg.norm(p, axis=1)
+
+
+def rpy_matrix(rpy: tuple[float, float, float]) -> np.ndarray:
+    """R = Rz(yaw) Ry(pitch) Rx(roll) (3, 3), the URDF convention."""
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), \
+        math.sin(y)
+    return np.array([
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ])
+
+
+class RGBDCamera:
+    """Renders `Frame`s of a scene from optical-frame poses, for fixed intrinsics."""
+
+    def __init__(self, camera: Camera | None = None, options: RenderOptions | None = None):
+        self.camera = Camera() if camera is None else camera
+        self.options = RenderOptions() if options is None else options
+        cam = self.camera
+        self._xs = (np.arange(cam.width, dtype=np.float64) - cam.cx) / cam.fx  # (W,)
+        self._ys = (np.arange(cam.height, dtype=np.float64) - cam.cy) / cam.fy  # (H,)
+        self._full = (0, cam.height, 0, cam.width)
+
+    # -- crops -------------------------------------------------------------------------------
+    def _interval(self, a: float, z: float, r: float, f: float, c: float
+                  ) -> tuple[float, float]:
+        """Image-coordinate range of a sphere's projection along one axis (may exceed the
+        image; +-inf when the sphere reaches 90 degrees off axis).
+
+        The extreme image coordinates of a sphere lie on the planes through the camera centre
+        that contain the other image axis and touch the sphere: angles atan2(a, z) +- asin(r/rho).
+        """
+        rho = math.hypot(a, z)
+        phi = math.atan2(a, z)
+        half = math.asin(min(1.0, r / rho))
+        lo, hi = phi - half, phi + half
+        p_lo = -math.inf if lo <= -math.pi / 2 else c + f * math.tan(lo)
+        p_hi = math.inf if hi >= math.pi / 2 else c + f * math.tan(hi)
+        return p_lo, p_hi
+
+    def sphere_extent(self, center: np.ndarray, r: float):
+        """(u0, u1, v0, v1) float image extent of a camera-frame sphere's projection, None if
+        it is behind the camera, "full" if it reaches behind the camera plane."""
+        x, y, z = center
+        if z + r <= 0.0:
+            return None
+        if z - r <= 1e-6:
+            return "full"
+        cam = self.camera
+        u0, u1 = self._interval(x, z, r, cam.fx, cam.cx)
+        v0, v1 = self._interval(y, z, r, cam.fy, cam.cy)
+        return u0, u1, v0, v1
+
+    def _clip(self, ext) -> tuple[int, int, int, int] | None:
+        """Pixel crop (row0, row1, col0, col1) of an extent, with a pixel of margin."""
+        if ext is None:
+            return None
+        if isinstance(ext, str):
+            return self._full
+        u0, u1, v0, v1 = ext
+        cam = self.camera
+        c0 = 0 if u0 == -math.inf else max(0, math.floor(u0) - 1)
+        c1 = cam.width if u1 == math.inf else min(cam.width, math.ceil(u1) + 2)
+        r0 = 0 if v0 == -math.inf else max(0, math.floor(v0) - 1)
+        r1 = cam.height if v1 == math.inf else min(cam.height, math.ceil(v1) + 2)
+        if c1 <= c0 or r1 <= r0:
+            return None
+        return r0, r1, c0, c1
+
+    def sphere_crop(self, center: np.ndarray, r: float) -> tuple[int, int, int, int] | None:
+        """(row0, row1, col0, col1) bounding the projection of a camera-frame sphere, None if
+        it cannot be seen, the full image if it reaches behind the camera."""
+        return self._clip(self.sphere_extent(center, r))
+
+    def _hull_crop(self, pts: np.ndarray, edges) -> tuple[int, int, int, int] | None:
+        """Crop of a convex polytope with camera-frame vertices `pts` (n, 3) and `edges` (index
+        pairs), clipped to the plane z = z_near: the projection of a convex set in front of the
+        camera is the convex hull of its vertices' projections."""
+        z_near = 1e-3
+        front = pts[:, 2] >= z_near
+        if not front.any():
+            return None
+        keep = [pts[front]]
+        for i, j in edges:
+            zi, zj = pts[i, 2], pts[j, 2]
+            if (zi - z_near) * (zj - z_near) < 0.0:
+                s = (z_near - zi) / (zj - zi)
+                keep.append((pts[i] + s * (pts[j] - pts[i]))[None])
+        q = np.concatenate(keep)
+        cam = self.camera
+        u = cam.fx * q[:, 0] / q[:, 2] + cam.cx
+        v = cam.fy * q[:, 1] / q[:, 2] + cam.cy
+        return self._clip((float(u.min()), float(u.max()), float(v.min()), float(v.max())))
+
+    @staticmethod
+    def _union(a, b):
+        """Extent of the convex hull of two extents (a capsule is the hull of its end spheres)."""
+        if a is None or b is None:  # one end behind the camera: the rest may still be seen
+            return "full" if (a is not None or b is not None) else None
+        if isinstance(a, str) or isinstance(b, str):
+            return "full"
+        return min(a[0], b[0]), max(a[1], b[1]), min(a[2], b[2]), max(a[3], b[3])
+
+    # -- intersections: each returns (t (h, w) with inf for no hit, normal fn) -------------
+    def _rays(self, crop):
+        r0, r1, c0, c1 = crop
+        dx = self._xs[c0:c1][None, :]
+        dy = self._ys[r0:r1][:, None]
+        return dx, dy
+
+    def _sphere(self, crop, C: np.ndarray, r: float):
+        dx, dy = self._rays(crop)
+        a = dx * dx + dy * dy + 1.0
+        b = dx * C[0] + dy * C[1] + C[2]
+        c = float(C @ C) - r * r
+        disc = b * b - a * c
+        with np.errstate(invalid="ignore"):
+            s = np.sqrt(disc)
+        t = (b - s) / a
+        t = np.where((disc >= 0.0) & (t > _EPS), t, np.inf)
+
+        def normal(win, px, py, t_hit):
+            p = np.stack([px * t_hit, py * t_hit, t_hit], axis=-1)
+            return _cos(p, (p - C) / r)
+
+        return t, normal
+
+    def _capsule(self, crop, p0: np.ndarray, p1: np.ndarray, r: float):
+        # Ray (origin 0, direction d) against a capsule: the infinite cylinder first, then the
+        # end sphere on the side the cylinder hit falls (Quilez's capsule intersection).
+        dx, dy = self._rays(crop)
+        ba = p1 - p0
+        oa = -p0
+        baba = float(ba @ ba)
+        bard = dx * ba[0] + dy * ba[1] + ba[2]
+        rdoa = dx * oa[0] + dy * oa[1] + oa[2]
+        rdrd = dx * dx + dy * dy + 1.0
+        baoa = float(ba @ oa)
+        oaoa = float(oa @ oa)
+        a = baba * rdrd - bard * bard
+        b = baba * rdoa - baoa * bard
+        c = baba * oaoa - baoa * baoa - r * r * baba
+        h = b * b - a * c
+        with np.errstate(invalid="ignore", divide="ignore"):
+            t_body = (-b - np.sqrt(h)) / a
+            y = baoa + t_body * bard
+            body = (h >= 0.0) & (y > 0.0) & (y < baba) & (t_body > _EPS)
+            oc_is_p0 = y <= 0.0
+            # cap sphere centre pc: p0 where y <= 0 else p1; oc = origin - pc = -pc
+            pcx = np.where(oc_is_p0, p0[0], p1[0])
+            pcy = np.where(oc_is_p0, p0[1], p1[1])
+            pcz = np.where(oc_is_p0, p0[2], p1[2])
+            bb = -(dx * pcx + dy * pcy + pcz)
+            cc = pcx * pcx + pcy * pcy + pcz * pcz - r * r
+            hh = bb * bb - rdrd * cc
+            t_cap = (-bb - np.sqrt(hh)) / rdrd
+            cap = (h >= 0.0) & ~body & (hh >= 0.0) & (t_cap > _EPS)
+        t = np.where(body, t_body, np.where(cap, t_cap, np.inf))
+
+        def normal(win, px, py, t_hit):
+            p = np.stack([px * t_hit, py * t_hit, t_hit], axis=-1)
+            s = np.clip((p - p0) @ ba / baba, 0.0, 1.0)
+            return _cos(p, (p - (p0 + s[..., None] * ba)) / r)
+
+        return t, normal
+
+    def _box(self, crop, center: np.ndarray, R: np.ndarray, half: np.ndarray):
+        # Slab test in the box frame, float32 and stacked over the three axes (boxes are often
+        # the ground, seen by most of the image, so this is the renderer's widest cast).
+        dx, dy = self._rays(crop)
+        o = R.T @ (-center)  # ray origin in the box frame
+        Rf = R.astype(np.float32)
+        ds = (Rf[0][:, None, None] * dx.astype(np.float32)
+              + Rf[1][:, None, None] * dy.astype(np.float32) + Rf[2][:, None, None])  # (3,h,w)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inv = np.float32(1.0) / ds
+            t1 = (-half - o).astype(np.float32)[:, None, None] * inv
+            t2 = (half - o).astype(np.float32)[:, None, None] * inv
+        lo = np.minimum(t1, t2)
+        t_near = lo.max(axis=0)
+        t_far = np.maximum(t1, t2).min(axis=0)
+        t = np.where((t_near <= t_far) & (t_near > _EPS), t_near.astype(np.float64), np.inf)
+
+        def normal(win, px, py, t_hit):
+            # The face hit is the slab entered last; its normal is a box axis, so
+            # |n . d| / |d| is that axis' direction component over the ray's length.
+            ax = lo.argmax(axis=0)
+            d_ax = np.take_along_axis(ds, ax[None], axis=0)[0]
+            return np.abs(d_ax[win]) / np.sqrt(px * px + py * py + 1.0)
+
+        return t, normal
+
+    def _disc(self, crop, center: np.ndarray, n: np.ndarray, r: float):
+        dx, dy = self._rays(crop)
+        nd = dx * n[0] + dy * n[1] + n[2]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = float(n @ center) / nd
+        px = dx * t - center[0]
+        py = dy * t - center[1]
+        pz = t - center[2]
+        inside = (px * px + py * py + pz * pz) <= r * r
+        t = np.where(inside & (t > _EPS) & np.isfinite(t), t, np.inf)
+
+        def normal(win, px, py, t_hit):
+            return np.abs(px * n[0] + py * n[1] + n[2]) / np.sqrt(px * px + py * py + 1.0)
+
+        return t, normal
+
+    # -- the frame ---------------------------------------------------------------------------
+    def render(self, scene: Scene, oMc: np.ndarray, rng: np.random.Generator | None = None
+               ) -> Frame:
+        """Render `scene` seen from the optical-frame pose `oMc` (4, 4). `rng` draws the depth
+        noise; None renders noise-free depth."""
+        cam, opt = self.camera, self.options
+        oMc = np.asarray(oMc, dtype=np.float64)
+        cRo = oMc[:3, :3].T
+        cto = -cRo @ oMc[:3, 3]
+
+        def to_cam(p) -> np.ndarray:
+            return cRo @ np.asarray(p, dtype=np.float64) + cto
+
+        H, W = cam.height, cam.width
+        zbuf = np.full((H, W), np.inf)
+        labels = np.zeros((H, W), dtype=np.int32)
+        color = np.empty((H, W, 3), dtype=np.uint8)
+        color[:] = opt.background_bgr
+
+        def draw(crop, hit, label: int, bgr) -> None:
+            if crop is None:
+                return
+            t, normal = hit(crop)
+            r0, r1, c0, c1 = crop
+            zb = zbuf[r0:r1, c0:c1]
+            win = t < zb
+            if not win.any():
+                return
+            rows, cols = np.nonzero(win)
+            t_hit = t[win]
+            px = self._xs[c0 + cols]
+            py = self._ys[r0 + rows]
+            lam = normal(win, px, py, t_hit)  # |cos| of the incidence: two-sided surfaces
+            zb[win] = t_hit
+            shade = (opt.ambient + (1.0 - opt.ambient) * lam).astype(np.float32)
+            color[r0:r1, c0:c1][win] = (shade[:, None] * np.asarray(bgr, np.float32) + 0.5
+                                        ).astype(np.uint8)
+            labels[r0:r1, c0:c1][win] = label
+
+        for i, box in enumerate(scene.boxes):
+            self._draw_box(box, i, to_cam, cRo, draw)
+        for i, cap in enumerate(scene.branches):
+            p0, p1 = to_cam(cap.p0), to_cam(cap.p1)
+            crop = self._clip(
+                self._union(self.sphere_extent(p0, cap.radius), self.sphere_extent(p1, cap.radius))
+            )
+            draw(crop, lambda cr, p0=p0, p1=p1, r=cap.radius: self._capsule(cr, p0, p1, r),
+                 LABEL_BRANCH + i, opt.branch_bgr)
+        for i, fruit in enumerate(scene.fruits):
+            self._draw_sphere(fruit, LABEL_FRUIT + i, opt.fruit_bgr, to_cam, draw)
+        self._draw_sphere(scene.target, LABEL_TARGET, opt.target_bgr, to_cam, draw)
+        for i, leaf in enumerate(scene.leaves):
+            c = to_cam(leaf.center)
+            n = cRo @ np.asarray(leaf.normal, dtype=np.float64)
+            n /= np.linalg.norm(n)
+            draw(self.sphere_crop(c, leaf.radius),
+                 lambda cr, c=c, n=n, r=leaf.radius: self._disc(cr, c, n, r),
+                 LABEL_LEAF + i, opt.leaf_bgr)
+
+        z = zbuf
+        valid = np.isfinite(z) & (z >= cam.d_min) & (z <= cam.d_max)
+        depth = np.zeros((H, W), dtype=np.float32)
+        zv = z[valid]
+        if rng is not None and opt.depth_noise_k > 0:
+            noise = rng.standard_normal(zv.shape, dtype=np.float32)
+            zv = zv + noise * (opt.depth_noise_k * zv * zv)
+        depth[valid] = zv
+        return Frame(color=color, depth=depth, labels=labels, oMc=oMc)
+
+    def _draw_sphere(self, s: Sphere, label: int, bgr, to_cam, draw) -> None:
+        C = to_cam(s.center)
+        draw(self.sphere_crop(C, s.radius), lambda cr: self._sphere(cr, C, s.radius), label, bgr)
+
+    def _draw_box(self, box: Box, i: int, to_cam, cRo: np.ndarray, draw) -> None:
+        R = cRo @ rpy_matrix(box.rpy)
+        c = to_cam(box.center)
+        half = 0.5 * np.asarray(box.size, dtype=np.float64)
+        corners = c + (_BOX_SIGNS * half) @ R.T
+        draw(self._hull_crop(corners, _BOX_EDGES), lambda cr: self._box(cr, c, R, half), LABEL_BOX + i,
+             self.options.box_bgr)
+
+
+__all__ = ["RGBDCamera", "RenderOptions", "Frame", "look_at", "rpy_matrix"]
+
+
+def look_at(eye, target, up=(0.0, 0.0, 1.0)) -> np.ndarray:
+    """The optical-frame pose oMc (4, 4) at `eye` (3,) with z through `target` (3,) and the
+    image's y axis (down) pointing as far against `up` as it can."""
+    eye = np.asarray(eye, dtype=np.float64)
+    z = np.asarray(target, dtype=np.float64) - eye
+    z /= np.linalg.norm(z)
+    up = np.asarray(up, dtype=np.float64)
+    x = np.cross(z, up)
+    if np.linalg.norm(x) < 1e-9:  # looking along `up`: any perpendicular will do
+        x = np.cross(z, np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0, 1.0, 0]))
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    oMc = np.eye(4)
+    oMc[:3, 0], oMc[:3, 1], oMc[:3, 2], oMc[:3, 3] = x, y, z, eye
+    return oMc
