@@ -1,0 +1,92 @@
+"""The configuration space and validity-checker contracts the planners see.
+
+As OMPL separates `StateSpace`, `StateValidityChecker` and `Planner`, the planners here know a
+box-bounded space (bounds, metric, interpolation, uniform sampling) and a checker that answers
+"is this state valid?" and "is this straight motion valid?". Robots, scenes and viewers stay
+outside: `workbench.world.ArmWorld` and `workbench.world.points.PointWorld` satisfy the checker
+protocol.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+
+@runtime_checkable
+class ValidityChecker(Protocol):
+    """Answers collision queries. Implementations count their checks themselves."""
+
+    def is_state_valid(self, x: np.ndarray) -> bool:
+        """x: (d,). True when the state is collision-free and within limits."""
+        ...
+
+    def is_motion_valid(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """a, b: (d,). True when the straight motion a -> b (endpoints included) is free."""
+        ...
+
+
+class Space:
+    """A box-bounded real vector space with a (optionally weighted) Euclidean metric.
+
+    lower, upper: (d,) bounds, lower < upper. weights: (d,) positive per-axis metric weights
+    (algorithm.md 2.3: Euclidean by default, "a weighted metric is an option").
+    """
+
+    def __init__(
+        self,
+        lower: np.ndarray | list[float],
+        upper: np.ndarray | list[float],
+        *,
+        weights: np.ndarray | list[float] | None = None,
+    ) -> None:
+        lo = np.asarray(lower, dtype=np.float64).reshape(-1).copy()
+        hi = np.asarray(upper, dtype=np.float64).reshape(-1).copy()
+        if lo.shape != hi.shape or lo.size == 0:
+            raise ValueError(f"lower/upper: shapes {lo.shape} and {hi.shape} must be equal (d,)")
+        if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)) and np.all(lo < hi)):
+            raise ValueError(f"lower/upper: need finite lower < upper, got {lo} and {hi}")
+        w = np.ones_like(lo) if weights is None else np.asarray(weights, dtype=np.float64)
+        if w.shape != lo.shape or not np.all(np.isfinite(w)) or not np.all(w > 0):
+            raise ValueError(f"weights: {w} must be (d,) with every weight in (0, inf)")
+        lo.flags.writeable = False
+        hi.flags.writeable = False
+        w.flags.writeable = False
+        self.lower = lo
+        self.upper = hi
+        self.weights = w
+        self.weighted = bool(np.any(w != 1.0))
+
+    @property
+    def dim(self) -> int:
+        return int(self.lower.size)
+
+    @property
+    def measure(self) -> float:
+        """Volume of the box in the metric's units (used by RRT*'s rewiring radius)."""
+        return float(np.prod((self.upper - self.lower) * self.weights))
+
+    def distance(self, a: np.ndarray, b: np.ndarray) -> float:
+        """a, b: (d,). The (weighted) Euclidean distance."""
+        if not self.weighted:
+            return math.dist(a, b)
+        diff = (np.asarray(a, dtype=np.float64) - np.asarray(b, dtype=np.float64)) * self.weights
+        return float(np.sqrt(diff @ diff))
+
+    def interpolate(self, a: np.ndarray, b: np.ndarray, t: float) -> np.ndarray:
+        """(d,) point a + t (b - a), t in [0, 1]."""
+        a = np.asarray(a, dtype=np.float64)
+        return a + t * (np.asarray(b, dtype=np.float64) - a)
+
+    def sample_uniform(self, rng: np.random.Generator) -> np.ndarray:
+        """(d,) uniform in the box."""
+        return self.lower + rng.random(self.dim) * (self.upper - self.lower)
+
+    def contains(self, x: np.ndarray) -> bool:
+        x = np.asarray(x, dtype=np.float64)
+        return bool(np.all(x >= self.lower) and np.all(x <= self.upper))
+
+    def __repr__(self) -> str:
+        return f"Space(lower={self.lower.tolist()}, upper={self.upper.tolist()})"
