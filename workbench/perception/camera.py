@@ -37,8 +37,9 @@ LABEL_LEAF = 400
 
 _EPS = 1e-9
 _BOX_SIGNS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
-_BOX_EDGES = [(i, j) for i in range(8) for j in range(i + 1, 8)
-              if np.sum(_BOX_SIGNS[i] != _BOX_SIGNS[j]) == 1]
+_BOX_EDGES = [
+    (i, j) for i in range(8) for j in range(i + 1, 8) if np.sum(_BOX_SIGNS[i] != _BOX_SIGNS[j]) == 1
+]
 
 
 def _bgr(value: tuple[int, int, int], name: str) -> tuple[int, int, int]:
@@ -69,8 +70,14 @@ class RenderOptions:
             raise ValueError(f"depth_noise_k = {self.depth_noise_k!r}: must be finite and >= 0")
         if not (0.0 <= self.ambient <= 1.0):
             raise ValueError(f"ambient = {self.ambient!r}: must lie in [0, 1]")
-        for name in ("target_bgr", "fruit_bgr", "branch_bgr", "box_bgr", "leaf_bgr",
-                     "background_bgr"):
+        for name in (
+            "target_bgr",
+            "fruit_bgr",
+            "branch_bgr",
+            "box_bgr",
+            "leaf_bgr",
+            "background_bgr",
+        ):
             _bgr(getattr(self, name), name)
 
 
@@ -94,13 +101,21 @@ def _cos(p: np.ndarray, n: np.ndarray) -> np.ndarray:
 def rpy_matrix(rpy: tuple[float, float, float]) -> np.ndarray:
     """R = Rz(yaw) Ry(pitch) Rx(roll) (3, 3), the URDF convention."""
     r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), \
-        math.sin(y)
-    return np.array([
-        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-        [-sp, cp * sr, cp * cr],
-    ])
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(r),
+        math.sin(r),
+        math.cos(p),
+        math.sin(p),
+        math.cos(y),
+        math.sin(y),
+    )
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
 
 
 class RGBDCamera:
@@ -115,8 +130,7 @@ class RGBDCamera:
         self._full = (0, cam.height, 0, cam.width)
 
     # -- crops -------------------------------------------------------------------------------
-    def _interval(self, a: float, z: float, r: float, f: float, c: float
-                  ) -> tuple[float, float]:
+    def _interval(self, a: float, z: float, r: float, f: float, c: float) -> tuple[float, float]:
         """Image-coordinate range of a sphere's projection along one axis (may exceed the
         image; +-inf when the sphere reaches 90 degrees off axis).
 
@@ -263,8 +277,11 @@ class RGBDCamera:
         dx, dy = self._rays(crop)
         o = R.T @ (-center)  # ray origin in the box frame
         Rf = R.astype(np.float32)
-        ds = (Rf[0][:, None, None] * dx.astype(np.float32)
-              + Rf[1][:, None, None] * dy.astype(np.float32) + Rf[2][:, None, None])  # (3,h,w)
+        ds = (
+            Rf[0][:, None, None] * dx.astype(np.float32)
+            + Rf[1][:, None, None] * dy.astype(np.float32)
+            + Rf[2][:, None, None]
+        )  # (3,h,w)
         with np.errstate(divide="ignore", invalid="ignore"):
             inv = np.float32(1.0) / ds
             t1 = (-half - o).astype(np.float32)[:, None, None] * inv
@@ -300,8 +317,9 @@ class RGBDCamera:
         return t, normal
 
     # -- the frame ---------------------------------------------------------------------------
-    def render(self, scene: Scene, oMc: np.ndarray, rng: np.random.Generator | None = None
-               ) -> Frame:
+    def render(
+        self, scene: Scene, oMc: np.ndarray, rng: np.random.Generator | None = None
+    ) -> Frame:
         """Render `scene` seen from the optical-frame pose `oMc` (4, 4). `rng` draws the depth
         noise; None renders noise-free depth."""
         cam, opt = self.camera, self.options
@@ -334,8 +352,9 @@ class RGBDCamera:
             lam = normal(win, px, py, t_hit)  # |cos| of the incidence: two-sided surfaces
             zb[win] = t_hit
             shade = (opt.ambient + (1.0 - opt.ambient) * lam).astype(np.float32)
-            color[r0:r1, c0:c1][win] = (shade[:, None] * np.asarray(bgr, np.float32) + 0.5
-                                        ).astype(np.uint8)
+            color[r0:r1, c0:c1][win] = (shade[:, None] * np.asarray(bgr, np.float32) + 0.5).astype(
+                np.uint8
+            )
             labels[r0:r1, c0:c1][win] = label
 
         for i, box in enumerate(scene.boxes):
@@ -345,8 +364,12 @@ class RGBDCamera:
             crop = self._clip(
                 self._union(self.sphere_extent(p0, cap.radius), self.sphere_extent(p1, cap.radius))
             )
-            draw(crop, lambda cr, p0=p0, p1=p1, r=cap.radius: self._capsule(cr, p0, p1, r),
-                 LABEL_BRANCH + i, opt.branch_bgr)
+            draw(
+                crop,
+                lambda cr, p0=p0, p1=p1, r=cap.radius: self._capsule(cr, p0, p1, r),
+                LABEL_BRANCH + i,
+                opt.branch_bgr,
+            )
         for i, fruit in enumerate(scene.fruits):
             self._draw_sphere(fruit, LABEL_FRUIT + i, opt.fruit_bgr, to_cam, draw)
         self._draw_sphere(scene.target, LABEL_TARGET, opt.target_bgr, to_cam, draw)
@@ -354,9 +377,12 @@ class RGBDCamera:
             c = to_cam(leaf.center)
             n = cRo @ np.asarray(leaf.normal, dtype=np.float64)
             n /= np.linalg.norm(n)
-            draw(self.sphere_crop(c, leaf.radius),
-                 lambda cr, c=c, n=n, r=leaf.radius: self._disc(cr, c, n, r),
-                 LABEL_LEAF + i, opt.leaf_bgr)
+            draw(
+                self.sphere_crop(c, leaf.radius),
+                lambda cr, c=c, n=n, r=leaf.radius: self._disc(cr, c, n, r),
+                LABEL_LEAF + i,
+                opt.leaf_bgr,
+            )
 
         z = zbuf
         valid = np.isfinite(z) & (z >= cam.d_min) & (z <= cam.d_max)
@@ -377,8 +403,12 @@ class RGBDCamera:
         c = to_cam(box.center)
         half = 0.5 * np.asarray(box.size, dtype=np.float64)
         corners = c + (_BOX_SIGNS * half) @ R.T
-        draw(self._hull_crop(corners, _BOX_EDGES), lambda cr: self._box(cr, c, R, half), LABEL_BOX + i,
-             self.options.box_bgr)
+        draw(
+            self._hull_crop(corners, _BOX_EDGES),
+            lambda cr: self._box(cr, c, R, half),
+            LABEL_BOX + i,
+            self.options.box_bgr,
+        )
 
 
 __all__ = ["RGBDCamera", "RenderOptions", "Frame", "look_at", "rpy_matrix"]

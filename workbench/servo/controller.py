@@ -20,7 +20,8 @@ eq. 16, w = exp(-d) and K = 0.01 for the literal eq. 19.
 
 Why this drives the image error to zero: with F = f I the closed loop is
 d/dt e_v1 = -lambda_1 e_v1 with the scalar rate
-lambda_1 = K f (k_pv1 + k_dv1 v_z w / d) / (d + k_dv1 f) - (1 - K k_dv1 f w / (d + k_dv1 f)) v_z / d,
+lambda_1 = K f (k_pv1 + k_dv1 v_z w / d) / (d + k_dv1 f)
+           - (1 - K k_dv1 f w / (d + k_dv1 f)) v_z / d,
 so the fruit moves along a straight image line to the principal point without overshoot while
 lambda_1 > 0, and the depth error decays as exp(-k_pv2 / (1 + k_dv2) t) (no overshoot).
 
@@ -110,8 +111,9 @@ def feature_errors(uv: np.ndarray, depth: float, opts: ControllerOptions) -> Err
     return Errors(np.array([opts.cx, opts.cy]) - uv, float(opts.d_bar - depth))
 
 
-def feature_rate(uv: np.ndarray, depth: float, v: np.ndarray, fx: float, fy: float,
-                 cx: float, cy: float) -> tuple[np.ndarray, float]:
+def feature_rate(
+    uv: np.ndarray, depth: float, v: np.ndarray, fx: float, fy: float, cx: float, cy: float
+) -> tuple[np.ndarray, float]:
     """The image-feature model: (d/dt e_v1 (2,), d/dt e_v2) for camera velocity `v` (3,).
 
     d/dt e_v1 = (F v_p - m v_z) / d, d/dt e_v2 = v_z (static point, translating camera).
@@ -134,8 +136,10 @@ def camera_velocity(uv: np.ndarray, depth: float, opts: ControllerOptions) -> np
     v_z = -opts.kp2 / (1.0 + opts.kd2) * err.e_v2 * gate  # eq. 15
     w = 1.0 if opts.law == "eq16" else math.exp(-depth)  # eq. 19's e^{-d}, d in metres
     # eq. 16/19 with J'_v = F (diagonal, so the 2x2 inverse is elementwise) and J''_v = m.
-    v_p = opts.K * (-opts.kp1 * err.e_v1 + (opts.kd1 / depth) * m * v_z * w) / (
-        1.0 + (opts.kd1 / depth) * F
+    v_p = (
+        opts.K
+        * (-opts.kp1 * err.e_v1 + (opts.kd1 / depth) * m * v_z * w)
+        / (1.0 + (opts.kd1 / depth) * F)
     )
     v = np.array([v_p[0], v_p[1], v_z])
     speed = float(np.linalg.norm(v))

@@ -40,7 +40,9 @@ class SimOptions:
     duration_s: float = 15.0
     pixel_noise_px: float = 0.0
     depth_noise_m: float = 0.0
-    controller: ControllerOptions = field(default_factory=lambda: ControllerOptions(d_bar=PAPER_D_BAR))
+    controller: ControllerOptions = field(
+        default_factory=lambda: ControllerOptions(d_bar=PAPER_D_BAR)
+    )
 
     def __post_init__(self) -> None:
         for name in ("rate_hz", "duration_s"):
@@ -52,7 +54,9 @@ class SimOptions:
             if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"{name} = {value!r}: must be a finite number >= 0")
         if self.fruit[2] - self.t_init[2] <= 0:
-            raise ValueError(f"fruit = {self.fruit!r}: must lie in front of the camera (z > t_init z)")
+            raise ValueError(
+                f"fruit = {self.fruit!r}: must lie in front of the camera (z > t_init z)"
+            )
 
 
 @dataclass(frozen=True)
@@ -85,7 +89,9 @@ def settle_time(t: np.ndarray, err: np.ndarray, tol: float) -> float | None:
 
 def project(p_cam: np.ndarray, opts: ControllerOptions) -> np.ndarray:
     """Pinhole projection of a camera-frame point (3,) to pixels (2,)."""
-    return np.array([opts.fx * p_cam[0] / p_cam[2] + opts.cx, opts.fy * p_cam[1] / p_cam[2] + opts.cy])
+    return np.array(
+        [opts.fx * p_cam[0] / p_cam[2] + opts.cx, opts.fy * p_cam[1] / p_cam[2] + opts.cy]
+    )
 
 
 def simulate(opts: SimOptions | None = None, rng: np.random.Generator | None = None) -> SimResult:
