@@ -1,0 +1,136 @@
+"""Path optimisation (algorithm.md section 3): greedy shortcut, clamped cubic B-spline with
+dense validation and bounded repair, and time parameterisation.
+
+    out = smooth_path(result.path, world, resolution=world.resolution)
+    out.smoothed_path  # (m, d), every row and segment checked against `world`
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from workbench.planners.space import ValidityChecker
+from workbench.smoothing.bspline import (
+    BSplineResult,
+    bspline_curve,
+    clamped_knots,
+    densify_polyline,
+    smooth_bspline,
+)
+from workbench.smoothing.cost import euclidean_length, joint_path_cost
+from workbench.smoothing.shortcut import greedy_shortcut
+from workbench.smoothing.timing import (
+    UR3_VELOCITY_LIMITS,
+    TimingOptions,
+    Trajectory,
+    time_parameterise,
+)
+
+
+@dataclass(frozen=True, kw_only=True)
+class SmoothingOptions:
+    """shortcut / bspline: switch the two stages (interfaces spec `--param shortcut=false`);
+    max_repairs: B-spline repair rounds before the fall-back to the shortcut polyline;
+    resolution: sample spacing of the curve (None = the checker's `resolution`)."""
+
+    shortcut: bool = True
+    bspline: bool = True
+    max_repairs: int = 8
+    resolution: float | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("shortcut", "bspline"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"option {name}={getattr(self, name)!r}: allowed true/false")
+        if not (isinstance(self.max_repairs, int) and self.max_repairs >= 0):
+            raise ValueError(
+                f"option max_repairs={self.max_repairs!r} is out of range: allowed integers >= 0"
+            )
+        if self.resolution is not None and not (
+            math.isfinite(self.resolution) and self.resolution > 0
+        ):
+            raise ValueError(
+                f"option resolution={self.resolution!r} is out of range: allowed (0, inf)"
+            )
+
+
+@dataclass(frozen=True, kw_only=True)
+class SmoothingResult:
+    """raw_path (n, d), shortcut_path (m, d), smoothed_path (k, d) (dense; equals the
+    densified shortcut polyline when fell_back or when the B-spline stage is off)."""
+
+    raw_path: np.ndarray
+    shortcut_path: np.ndarray
+    smoothed_path: np.ndarray
+    fell_back: bool
+    repairs: int
+    motion_checks: int
+    time_s: float
+
+    def costs(self, metric: str = "joint") -> tuple[float, float, float]:
+        """(raw, shortcut, smoothed) cost: `joint` = summed |dq| (rad), `euclidean` = length."""
+        fn = joint_path_cost if metric == "joint" else euclidean_length
+        return fn(self.raw_path), fn(self.shortcut_path), fn(self.smoothed_path)
+
+
+def smooth_path(
+    path: np.ndarray,
+    checker: ValidityChecker,
+    *,
+    resolution: float | None = None,
+    options: SmoothingOptions | None = None,
+) -> SmoothingResult:
+    """Shortcut then smooth a collision-free path (n, d) from a planner."""
+    o = SmoothingOptions() if options is None else options
+    res = resolution if resolution is not None else o.resolution
+    if res is None:
+        res = getattr(checker, "resolution", None)
+    if res is None:
+        raise ValueError("resolution: give one, or use a checker with a `resolution` attribute")
+    t0 = time.perf_counter()
+    raw = np.asarray(path, dtype=np.float64)
+    counter = [0]
+
+    def motion(a: np.ndarray, b: np.ndarray) -> bool:
+        counter[0] += 1
+        return checker.is_motion_valid(a, b)
+
+    short = greedy_shortcut(raw, motion) if o.shortcut else raw.copy()
+    if o.bspline:
+        bs = smooth_bspline(short, checker, resolution=res, max_repairs=o.max_repairs)
+        smoothed, fell_back, repairs = bs.path, bs.fell_back, bs.repairs
+        counter[0] += bs.motion_checks
+    else:
+        smoothed, fell_back, repairs = densify_polyline(short, res), False, 0
+    return SmoothingResult(
+        raw_path=raw.copy(),
+        shortcut_path=short,
+        smoothed_path=smoothed,
+        fell_back=fell_back,
+        repairs=repairs,
+        motion_checks=counter[0],
+        time_s=time.perf_counter() - t0,
+    )
+
+
+__all__ = [
+    "BSplineResult",
+    "SmoothingOptions",
+    "SmoothingResult",
+    "TimingOptions",
+    "Trajectory",
+    "UR3_VELOCITY_LIMITS",
+    "bspline_curve",
+    "clamped_knots",
+    "densify_polyline",
+    "euclidean_length",
+    "greedy_shortcut",
+    "joint_path_cost",
+    "smooth_bspline",
+    "smooth_path",
+    "time_parameterise",
+]

@@ -1,0 +1,192 @@
+"""Time parameterisation of a piecewise-linear path under joint velocity and acceleration
+limits and a speed factor (algorithm.md 3.3).
+
+Each segment is traversed with a trapezoidal (or triangular) speed profile along the path.
+The path speed on segment i is capped so that no joint exceeds its velocity limit, its path
+acceleration so that no joint exceeds the acceleration limit; junction speeds come from a
+forward/backward pass (the classic "velocity planning" of CNC and Kunz & Stilman-style
+time-optimal parameterisation of piecewise-linear paths, without blends): the path stops at
+corners sharper than `corner_angle_deg` and flows through the nearly straight junctions of a
+densely sampled smoothed curve.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from workbench.smoothing.cost import joint_path_cost
+
+# UR3: base, shoulder, elbow 180 deg/s; the three wrist joints 360 deg/s (algorithm.md 3.3).
+UR3_VELOCITY_LIMITS = (math.pi, math.pi, math.pi, 2 * math.pi, 2 * math.pi, 2 * math.pi)
+
+
+@dataclass(frozen=True, kw_only=True)
+class TimingOptions:
+    """velocity_limits: per joint (rad/s), None = the UR3's; acceleration_limit: rad/s^2 for
+    every joint (a moderate value, below the UR3's hardware maximum); speed_factor in (0, 1]
+    scales velocities by f and accelerations by f^2, so the trajectory is the same path slowed
+    by exactly 1/f; corner_angle_deg: junctions turning more than this are passed at rest."""
+
+    velocity_limits: tuple[float, ...] | None = None
+    acceleration_limit: float = 3.0
+    speed_factor: float = 1.0
+    corner_angle_deg: float = 10.0
+
+    def __post_init__(self) -> None:
+        if self.velocity_limits is not None and not all(
+            math.isfinite(v) and v > 0 for v in self.velocity_limits
+        ):
+            raise ValueError(
+                f"option velocity_limits={self.velocity_limits!r} is out of range: "
+                "allowed values in (0, inf)"
+            )
+        if not (math.isfinite(self.acceleration_limit) and self.acceleration_limit > 0):
+            raise ValueError(
+                f"option acceleration_limit={self.acceleration_limit!r} is out of range: "
+                "allowed (0, inf)"
+            )
+        if not (0 < self.speed_factor <= 1):
+            raise ValueError(
+                f"option speed_factor={self.speed_factor!r} is out of range: allowed (0, 1]"
+            )
+        if not (0 <= self.corner_angle_deg <= 180):
+            raise ValueError(
+                f"option corner_angle_deg={self.corner_angle_deg!r} is out of range: "
+                "allowed [0, 180]"
+            )
+
+
+@dataclass(frozen=True, kw_only=True)
+class Trajectory:
+    """positions (n, d) at times (n,) (s, times[0] = 0); per segment the entry/peak/exit path
+    speeds and path acceleration; duration (s); cost = joint-path cost (rad);
+    max_joint_speed (rad/s) over joints and time."""
+
+    times: np.ndarray
+    positions: np.ndarray
+    v_entry: np.ndarray
+    v_peak: np.ndarray
+    v_exit: np.ndarray
+    accel: np.ndarray
+    duration: float
+    cost: float
+    max_joint_speed: float
+
+    def sample(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """(m,) times every dt (plus the end) and (m, d) positions along the trajectory."""
+        t = np.append(np.arange(0.0, self.duration, dt), self.duration)
+        return t, np.array([self.position_at(x) for x in t])
+
+    def position_at(self, t: float) -> np.ndarray:
+        """(d,) position at time t (clamped to [0, duration])."""
+        if t <= 0.0 or self.positions.shape[0] == 1:
+            return self.positions[0].copy()
+        if t >= self.duration:
+            return self.positions[-1].copy()
+        i = int(np.searchsorted(self.times, t, side="right")) - 1
+        i = min(i, self.positions.shape[0] - 2)
+        a, b = self.positions[i], self.positions[i + 1]
+        length = float(np.linalg.norm(b - a))
+        if length == 0.0:
+            return a.copy()
+        s = _distance_at(
+            t - self.times[i],
+            self.v_entry[i],
+            self.v_peak[i],
+            self.v_exit[i],
+            self.accel[i],
+            length,
+        )
+        return a + (min(s, length) / length) * (b - a)
+
+
+def _distance_at(tau: float, va: float, vp: float, vb: float, acc: float, length: float) -> float:
+    t1 = (vp - va) / acc
+    d1 = (vp * vp - va * va) / (2 * acc)
+    d3 = (vp * vp - vb * vb) / (2 * acc)
+    t2 = (length - d1 - d3) / vp if vp > 0 else 0.0
+    if tau <= t1:
+        return va * tau + 0.5 * acc * tau * tau
+    if tau <= t1 + t2:
+        return d1 + vp * (tau - t1)
+    r = tau - t1 - t2
+    return d1 + vp * t2 + vp * r - 0.5 * acc * r * r
+
+
+def time_parameterise(path: np.ndarray, options: TimingOptions | None = None) -> Trajectory:
+    """path (n, d) in joint space -> a Trajectory starting and ending at rest."""
+    o = TimingOptions() if options is None else options
+    q = np.asarray(path, dtype=np.float64)
+    n, d = q.shape
+    vmax = np.asarray(
+        UR3_VELOCITY_LIMITS if o.velocity_limits is None else o.velocity_limits, dtype=np.float64
+    )
+    if vmax.size == 1:
+        vmax = np.full(d, float(vmax))
+    if vmax.size != d:
+        raise ValueError(f"velocity_limits: {vmax.size} values for a {d}-D path")
+    f = o.speed_factor
+    if n < 2:
+        z = np.zeros(0)
+        return Trajectory(
+            times=np.zeros(n),
+            positions=q.copy(),
+            v_entry=z,
+            v_peak=z,
+            v_exit=z,
+            accel=z,
+            duration=0.0,
+            cost=0.0,
+            max_joint_speed=0.0,
+        )
+    delta = np.diff(q, axis=0)
+    length = np.linalg.norm(delta, axis=1)
+    unit = np.divide(delta, length[:, None], out=np.zeros_like(delta), where=length[:, None] > 0)
+    absu = np.abs(unit)
+    with np.errstate(divide="ignore"):
+        # path speed / acceleration caps: |u_j| v <= f vmax_j, |u_j| a <= f^2 amax
+        v_cap = f * np.min(np.where(absu > 0, vmax / absu, np.inf), axis=1)
+        a_cap = f * f * np.min(np.where(absu > 0, o.acceleration_limit / absu, np.inf), axis=1)
+    v_cap[length == 0] = 0.0
+    a_cap[length == 0] = 1.0
+    m = n - 1
+    # junction speed limits
+    vj = np.zeros(n)
+    cos_corner = math.cos(math.radians(o.corner_angle_deg))
+    for k in range(1, n - 1):
+        if length[k - 1] > 0 and length[k] > 0 and float(unit[k - 1] @ unit[k]) >= cos_corner:
+            vj[k] = min(v_cap[k - 1], v_cap[k])
+    for k in range(m):  # forward: reachable from the entry speed
+        vj[k + 1] = min(vj[k + 1], math.sqrt(vj[k] ** 2 + 2 * a_cap[k] * length[k]))
+    for k in range(m - 1, -1, -1):  # backward: able to slow down in time
+        vj[k] = min(vj[k], math.sqrt(vj[k + 1] ** 2 + 2 * a_cap[k] * length[k]))
+    times = np.zeros(n)
+    v_peak = np.zeros(m)
+    for k in range(m):
+        va, vb, acc, length_k = vj[k], vj[k + 1], a_cap[k], length[k]
+        if length_k == 0.0:
+            times[k + 1] = times[k]
+            continue
+        vp = min(v_cap[k], math.sqrt(acc * length_k + 0.5 * (va * va + vb * vb)))
+        vp = max(vp, va, vb)
+        d1 = (vp * vp - va * va) / (2 * acc)
+        d3 = (vp * vp - vb * vb) / (2 * acc)
+        cruise = max(length_k - d1 - d3, 0.0)
+        dt = (vp - va) / acc + (vp - vb) / acc + (cruise / vp if vp > 0 else 0.0)
+        times[k + 1] = times[k] + dt
+        v_peak[k] = vp
+    max_speed = float(np.max(v_peak[:, None] * absu)) if m else 0.0
+    return Trajectory(
+        times=times,
+        positions=q.copy(),
+        v_entry=vj[:-1].copy(),
+        v_peak=v_peak,
+        v_exit=vj[1:].copy(),
+        accel=a_cap,
+        duration=float(times[-1]),
+        cost=joint_path_cost(q),
+        max_joint_speed=max_speed,
+    )
