@@ -16,8 +16,8 @@ fruit's edge is an occlusion boundary, not the fruit's silhouette, and is left o
 
 Depth ("median depth of the visible disc + radius correction", made exact): a visible fruit pixel
 on ray s with depth Z lies at range rho = Z / s_z on the sphere |x - D c| = D sin alpha, so
-D = rho (s.c + sqrt((s.c)^2 - cos^2 alpha)) / cos^2 alpha (the front-surface root); the median over the disc's core gives
-the centre distance D, the centre D c and its depth D c_z.
+D = rho (s.c + sqrt((s.c)^2 - cos^2 alpha)) / cos^2 alpha (the front-surface root); the
+median over the disc's core gives the centre distance D, the centre D c and its depth D c_z.
 """
 
 from __future__ import annotations
