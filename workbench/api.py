@@ -1,0 +1,368 @@
+"""The headless API: one call from a scene to a smoothed joint path (paper Fig. 9, steps 1-3).
+
+    scene = workbench.load_scene("scenes/demo.json")
+    result = workbench.plan(scene, planner="irrt", seed=1, gamma=0.4)
+    result.status, result.smoothed_path, result.to_json()
+
+The browser server and the CLI are thin layers over these functions.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from workbench import planners
+from workbench.endpoint import Endpoint, EndpointOptions, choose_endpoint
+from workbench.robot.ur3 import UR3, pose_from_xyz_rpy
+from workbench.scene.model import Scene
+from workbench.smoothing import (
+    SmoothingOptions,
+    TimingOptions,
+    joint_path_cost,
+    smooth_path,
+    time_parameterise,
+)
+from workbench.world.arm import DEFAULT_RESOLUTION, ArmWorld
+
+RESULT_FORMAT = "vsirrt-result/1"
+WORLDS = ("true", "perceived")
+# --param keys that belong to the pipeline rather than to the planner's options.
+ENDPOINT_KEYS = ("orientation", "fov", "shell_ratio", "max_attempts")
+SMOOTHING_KEYS = ("shortcut", "bspline", "max_repairs")
+TIMING_KEYS = ("speed_factor", "acceleration_limit")
+PIPELINE_KEYS = ("resolution", "voxel")
+
+
+@dataclass(frozen=True, kw_only=True)
+class PlanResult:
+    """A whole planning run: endpoint, raw planner result, shortened and smoothed paths.
+
+    status: the interfaces spec's status string; paths are (n, 6) joint arrays (empty (0, 6)
+    unless success); `raw` is the planner's own result (tree, statistics, P_out trace);
+    `endpoint` the chosen X_end; `world` the checker the paths were validated against.
+    """
+
+    status: str
+    planner: str
+    seed: int
+    params: dict[str, Any]
+    start: np.ndarray
+    goal: np.ndarray | None
+    path: np.ndarray
+    shortcut_path: np.ndarray
+    smoothed_path: np.ndarray
+    stats: dict[str, Any]
+    endpoint: Endpoint | None
+    raw: planners.PlanResult | None
+    world_kind: str = "true"
+    world: ArmWorld | None = field(default=None, repr=False, compare=False)
+    trajectory: np.ndarray | None = None  # (k, 7): t, q (6,) after time parameterisation
+
+    @property
+    def success(self) -> bool:
+        return self.status == "success"
+
+    def to_json(self) -> dict[str, Any]:
+        """The `vsirrt-result/1` document of the interfaces spec."""
+
+        def rows(a: np.ndarray | None) -> list[list[float]]:
+            return [] if a is None else np.asarray(a, dtype=float).tolist()
+
+        return {
+            "format": RESULT_FORMAT,
+            "status": self.status,
+            "planner": self.planner,
+            "seed": self.seed,
+            "world": self.world_kind,
+            "params": self.params,
+            "start": rows(self.start),
+            "goal": rows(self.goal),
+            "path": rows(self.path),
+            "shortcut_path": rows(self.shortcut_path),
+            "smoothed_path": rows(self.smoothed_path),
+            "stats": self.stats,
+            "endpoint": None
+            if self.endpoint is None
+            else {
+                "status": self.endpoint.status.value,
+                "camera_pose": rows(self.endpoint.oMcam),
+                "r_min": self.endpoint.r_min,
+                "r_max": self.endpoint.r_max,
+                "attempts": self.endpoint.attempts,
+            },
+        }
+
+    def to_json_text(self) -> str:
+        return json.dumps(self.to_json(), indent=1) + "\n"
+
+
+@dataclass(frozen=True, kw_only=True)
+class OptimisedPath:
+    """The shortcut and smoothed paths (m, 6), (k, 6) and the timed trajectory (k, 7): t, q."""
+
+    shortcut_path: np.ndarray
+    smoothed_path: np.ndarray
+    fell_back: bool
+    trajectory: np.ndarray
+    duration_s: float
+    max_joint_speed: float
+
+
+def optimise(
+    path: np.ndarray,
+    world: ArmWorld,
+    smoothing: SmoothingOptions,
+    timing: TimingOptions,
+) -> OptimisedPath:
+    """Greedy shortcut, B-spline densely validated against `world`, then timing (section 3)."""
+    smoothed = smooth_path(path, world, resolution=world.resolution, options=smoothing)
+    trajectory = time_parameterise(smoothed.smoothed_path, timing)
+    return OptimisedPath(
+        shortcut_path=smoothed.shortcut_path,
+        smoothed_path=smoothed.smoothed_path,
+        fell_back=smoothed.fell_back,
+        trajectory=np.column_stack([trajectory.times, trajectory.positions]),
+        duration_s=trajectory.duration,
+        max_joint_speed=trajectory.max_joint_speed,
+    )
+
+
+def split_params(params: Mapping[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
+    """(planner, endpoint, smoothing, timing, pipeline) options from one flat mapping."""
+    groups: tuple[dict, ...] = ({}, {}, {}, {}, {})
+    keys = (ENDPOINT_KEYS, SMOOTHING_KEYS, TIMING_KEYS, PIPELINE_KEYS)
+    for key, value in params.items():
+        index = next((i + 1 for i, group in enumerate(keys) if key in group), 0)
+        groups[index][key] = value
+    return groups
+
+
+def make_robot(scene: Scene) -> UR3:
+    return UR3(pose_from_xyz_rpy(scene.robot.base_position, scene.robot.base_rpy))
+
+
+def make_world(
+    scene: Scene,
+    kind: str = "true",
+    *,
+    robot: UR3 | None = None,
+    resolution: float = DEFAULT_RESOLUTION,
+    voxel: float = 0.02,
+    rng: np.random.Generator | None = None,
+) -> ArmWorld:
+    """The world the planner checks against: the scene's true geometry, or the octree the
+    eye-in-hand camera builds from one depth image at the start configuration (section 1)."""
+    if kind not in WORLDS:
+        raise ValueError(f"world: {kind!r} is not one of {', '.join(WORLDS)}")
+    robot = robot or make_robot(scene)
+    true_world = ArmWorld.from_scene(scene, robot, resolution=resolution)
+    if kind == "true":
+        return true_world
+    from workbench.perception import perceive_points  # noqa: PLC0415 (perception is optional)
+
+    points = perceive_points(scene, robot, np.asarray(scene.robot.start, dtype=float), rng)
+    return true_world.with_octree(points, voxel=voxel)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Problem:
+    """A joint-space planning problem built from a scene: the world to check against, the
+    start, and X_end (`endpoint.q` is the goal when `endpoint.success`)."""
+
+    scene: Scene
+    world: ArmWorld
+    world_kind: str
+    space: planners.Space
+    start: np.ndarray
+    endpoint: Endpoint
+    endpoint_time_s: float
+
+    @property
+    def goal(self) -> np.ndarray | None:
+        return self.endpoint.q
+
+
+def make_problem(
+    scene: Scene,
+    rng: np.random.Generator,
+    *,
+    world: str | ArmWorld = "true",
+    endpoint_options: EndpointOptions | None = None,
+    resolution: float = DEFAULT_RESOLUTION,
+    voxel: float = 0.02,
+) -> Problem:
+    """Build the world (true or perceived) and choose X_end, drawing from `rng`."""
+    if isinstance(world, ArmWorld):
+        checker, world_kind = world, "custom"
+    else:
+        checker = make_world(scene, world, rng=rng, resolution=resolution, voxel=voxel)
+        world_kind = world
+    robot = checker.robot
+    start = np.asarray(scene.robot.start, dtype=float)
+    t0 = time.perf_counter()
+    endpoint = choose_endpoint(scene, robot, checker.is_state_valid, start, rng, endpoint_options)
+    return Problem(
+        scene=scene,
+        world=checker,
+        world_kind=world_kind,
+        space=planners.Space(robot.lower, robot.upper),
+        start=start,
+        endpoint=endpoint,
+        endpoint_time_s=time.perf_counter() - t0,
+    )
+
+
+def plan(
+    scene: Scene,
+    planner: str = "irrt",
+    seed: int = 1,
+    *,
+    world: str | ArmWorld = "true",
+    callback: Callable[[planners.Progress], Any] | None = None,
+    callback_every: int = 50,
+    **params: Any,
+) -> PlanResult:
+    """Plan from the scene's start to X_end, then shorten and smooth (paper Fig. 9 steps 2-3).
+
+    params: any planner option (`gamma`, `lambda`, `p_goal`, `step`, `max_iterations`, ...),
+    endpoint options (`orientation`, `fov`), smoothing switches (`shortcut`, `bspline`) and
+    `resolution` (rad between edge checks). Bad options raise ValueError naming the option.
+    One seed drives the endpoint, the planner and the perception noise.
+    """
+    planner_kw, endpoint_kw, smoothing_kw, timing_kw, pipeline_kw = split_params(params)
+    options = planners.make_options(planner, **planner_kw)  # validate before any work
+    endpoint_options = EndpointOptions(**endpoint_kw)
+    smoothing = SmoothingOptions(**smoothing_kw)
+    timing = TimingOptions(**timing_kw)
+    rng = np.random.default_rng(seed)
+    problem = make_problem(
+        scene, rng, world=world, endpoint_options=endpoint_options, **pipeline_kw
+    )
+    return solve(
+        problem,
+        planner,
+        options,
+        smoothing,
+        rng,
+        timing=timing,
+        seed=seed,
+        params=params,
+        callback=callback,
+        callback_every=callback_every,
+    )
+
+
+def solve(
+    problem: Problem,
+    planner: str,
+    options: planners.PlannerOptions,
+    smoothing: SmoothingOptions,
+    rng: np.random.Generator,
+    *,
+    timing: TimingOptions | None = None,
+    seed: int = 0,
+    params: Mapping[str, Any] | None = None,
+    callback: Callable[[planners.Progress], Any] | None = None,
+    callback_every: int = 50,
+) -> PlanResult:
+    """Plan, shorten and smooth on a built problem (the benchmark reuses problems)."""
+    checker, start, endpoint = problem.world, problem.start, problem.endpoint
+    echo = {
+        k: (v if isinstance(v, bool | int | float | str) else str(v))
+        for k, v in (params or {}).items()
+    }
+    failed = dict(planner=planner, seed=seed, params=echo, problem=problem)
+    if not endpoint.success:
+        return _failed(endpoint.status.value, **failed)
+    checker.reset_counters()
+    raw = planners.PLANNERS[planner](options).plan(
+        problem.space,
+        checker,
+        start,
+        endpoint.q,
+        rng,
+        callback=callback,
+        callback_every=callback_every,
+    )
+    planning_checks = checker.state_checks
+    if not raw.success:
+        return _failed(raw.status.value, raw=raw, **failed)
+
+    t1 = time.perf_counter()
+    optimised = optimise(raw.path, checker, smoothing, timing or TimingOptions())
+    smoothing_time = time.perf_counter() - t1
+    stats = {
+        "planning_time_s": raw.stats.planning_time_s,
+        "smoothing_time_s": smoothing_time,
+        "endpoint_time_s": problem.endpoint_time_s,
+        "iterations": raw.stats.iterations,
+        "samples": raw.stats.samples,
+        "tree_nodes": raw.stats.tree_nodes,
+        "collision_checks": planning_checks,
+        "smoothing_collision_checks": checker.state_checks - planning_checks,
+        "collided_samples": raw.stats.colliding_samples,
+        "density_rejected": raw.stats.density_rejected,
+        "raw_path_cost_rad": joint_path_cost(raw.path),
+        "shortcut_path_cost_rad": joint_path_cost(optimised.shortcut_path),
+        "path_cost_rad": joint_path_cost(optimised.smoothed_path),
+        "smoothing_fell_back": optimised.fell_back,
+        "duration_s": optimised.duration_s,
+        "max_joint_speed_rad_s": optimised.max_joint_speed,
+        "endpoint_attempts": endpoint.attempts,
+    }
+    return PlanResult(
+        status="success",
+        planner=planner,
+        seed=seed,
+        params=echo,
+        start=start,
+        goal=endpoint.q,
+        path=raw.path,
+        shortcut_path=optimised.shortcut_path,
+        smoothed_path=optimised.smoothed_path,
+        stats=stats,
+        endpoint=endpoint,
+        raw=raw,
+        world_kind=problem.world_kind,
+        world=checker,
+        trajectory=optimised.trajectory,
+    )
+
+
+def _failed(status, *, planner, seed, params, problem, raw=None) -> PlanResult:
+    empty = np.zeros((0, len(problem.start)))
+    stats = {
+        "endpoint_attempts": problem.endpoint.attempts,
+        "collision_checks": problem.world.state_checks,
+    }
+    if raw is not None:
+        stats.update(
+            planning_time_s=raw.stats.planning_time_s,
+            iterations=raw.stats.iterations,
+            samples=raw.stats.samples,
+            tree_nodes=raw.stats.tree_nodes,
+            collided_samples=raw.stats.colliding_samples,
+            density_rejected=raw.stats.density_rejected,
+        )
+    return PlanResult(
+        status=status,
+        planner=planner,
+        seed=seed,
+        params=params,
+        start=problem.start,
+        goal=problem.endpoint.q,
+        path=empty,
+        shortcut_path=empty,
+        smoothed_path=empty,
+        stats=stats,
+        endpoint=problem.endpoint,
+        raw=raw,
+        world_kind=problem.world_kind,
+        world=problem.world,
+    )

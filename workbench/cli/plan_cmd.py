@@ -1,0 +1,115 @@
+"""`workbench plan SCENE --planner NAME`: plan, shorten, smooth; print a summary; write JSON."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+PLANNER_NAMES = ("rrt", "rrt-connect", "rrt-star", "rrt-star-connect", "informed-rrt-star", "irrt")
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "plan",
+        help="plan from the scene's start to X_end, shorten and smooth",
+        description="Plan in an arm scene (vsirrt-scene/1) or a point scene (vsirrt-points/1).",
+    )
+    p.add_argument("scene", help="scene file (JSON)")
+    p.add_argument("--planner", default="irrt", choices=PLANNER_NAMES)
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--world", default="true", choices=("true", "perceived"))
+    p.add_argument("--json", metavar="FILE|-", help="write the result JSON to FILE or stdout")
+    p.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="set an option (gamma, lambda, p_goal, p_min, p_max, step, max_iterations, "
+        "density_reduction, ellipsoid, adaptive, shortcut, bspline, ...); repeatable",
+    )
+    p.set_defaults(run=run)
+
+
+def parse_params(planner: str, pairs: list[str]) -> dict:
+    """--param key=value strings -> typed options (planner options typed by the planner's
+    dataclass; pipeline options by their own)."""
+    from workbench.api import split_params
+    from workbench.cli import InvalidInput
+    from workbench.planners import options_from_params
+
+    raw: dict[str, str] = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep or not key:
+            raise InvalidInput(f"--param {pair!r}: expected KEY=VALUE")
+        raw[key.strip()] = value
+    planner_raw, *others = split_params(raw)
+    typed = dict(options_from_params(planner, planner_raw).items()) if planner_raw else {}
+    for group in others:
+        typed.update({k: _literal(k, v) for k, v in group.items()})
+    return typed
+
+
+def _literal(key: str, text: str):
+    from workbench.cli import InvalidInput
+
+    low = text.strip().lower()
+    if low in ("true", "yes", "on"):
+        return True
+    if low in ("false", "no", "off"):
+        return False
+    for cast in (int, float):
+        try:
+            return cast(text)
+        except ValueError:
+            pass
+    if key in ("orientation", "fov"):
+        return text.strip()
+    raise InvalidInput(f"--param {key}={text!r}: expected a number or true/false")
+
+
+def run(args: argparse.Namespace) -> int:
+    from workbench.scene import PointScene, load_any
+
+    scene = load_any(args.scene)
+    params = parse_params(args.planner, args.param)
+    if isinstance(scene, PointScene):
+        from workbench.points_api import plan_points
+
+        result = plan_points(scene, planner=args.planner, seed=args.seed, **params)
+    else:
+        from workbench.api import plan
+
+        result = plan(scene, planner=args.planner, seed=args.seed, world=args.world, **params)
+    if args.json == "-":
+        sys.stdout.write(result.to_json_text())
+    else:
+        print(summary(scene.name, result))
+        if args.json:
+            from workbench.scene.io import write_text_atomic
+
+            write_text_atomic(args.json, result.to_json_text())
+            print(f"result written to {args.json}")
+    return 0 if result.success else 1
+
+
+def summary(name: str, result) -> str:
+    s = result.stats
+    lines = [
+        f"scene {name}: planner {result.planner}, seed {result.seed} -> status: {result.status}"
+    ]
+    if result.success:
+        unit = s.get("units", "rad")
+        cost = s.get("path_cost_rad", s.get("path_cost"))
+        raw = s.get("raw_path_cost_rad", s.get("raw_path_cost"))
+        lines += [
+            f"  planning {1e3 * s['planning_time_s']:.1f} ms, smoothing "
+            f"{1e3 * s['smoothing_time_s']:.1f} ms",
+            f"  {s['iterations']} iterations, {s['samples']} samples, "
+            f"{s['tree_nodes']} tree nodes, {s['collision_checks']} collision checks",
+            f"  ({s['collided_samples']} colliding samples, {s['density_rejected']} density-rejected)",
+            f"  path: {len(result.path)} nodes, cost {raw:.3f} {unit} raw -> "
+            f"{len(result.shortcut_path)} after shortcut -> {cost:.3f} {unit} smoothed"
+            + (" (B-spline fell back to the shortcut)" if s.get("smoothing_fell_back") else ""),
+        ]
+    return "\n".join(lines)
