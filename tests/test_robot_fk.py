@@ -75,7 +75,9 @@ def test_dh_model_equals_urdf_up_to_the_base_turn(robot):
     rng = np.random.default_rng(5)
     turn = np.diag([-1.0, -1.0, 1.0, 1.0])
     for q in rng.uniform(-np.pi, np.pi, size=(50, 6)):
-        np.testing.assert_allclose(robot.frame_pose(q, "tool0"), turn @ dh_forward(UR3_DH, q), atol=1e-12)
+        np.testing.assert_allclose(
+            robot.frame_pose(q, "tool0"), turn @ dh_forward(UR3_DH, q), atol=1e-12
+        )
 
 
 def test_camera_looks_along_tool0_z_and_tcp_lies_on_the_optical_axis(robot):

@@ -27,7 +27,9 @@ def ball_at(x: float, radius: float = 0.02):
     return sphere_obstacle("ball", Sphere(center=(x, TUBE_Y, TUBE_Z), radius=radius))
 
 
-@pytest.mark.parametrize("x, collides", [(0.050, True), (0.052, True), (0.054, False), (0.08, False)])
+@pytest.mark.parametrize(
+    "x, collides", [(0.050, True), (0.052, True), (0.054, False), (0.08, False)]
+)
 def test_sphere_beside_the_upper_arm_collides_iff_closer_than_the_radii(x, collides):
     world = world_with(ball_at(x))
     assert world.is_state_valid(UPRIGHT) is (not collides)
@@ -65,7 +67,9 @@ def test_folded_elbow_is_a_self_collision():
 def test_branch_through_the_forearm_blocks_upright_but_not_the_turned_arm():
     # The forearm stands on x=0, y=0.0273 from z=0.3955 upwards; a horizontal branch at z=0.5
     # along x through it, from x=-0.1 to 0.1.
-    branch = capsule_obstacle("b", Capsule(p0=(-0.1, 0.0273, 0.5), p1=(0.1, 0.0273, 0.5), radius=0.01))
+    branch = capsule_obstacle(
+        "b", Capsule(p0=(-0.1, 0.0273, 0.5), p1=(0.1, 0.0273, 0.5), radius=0.01)
+    )
     world = world_with(branch)
     assert not world.is_state_valid(UPRIGHT)
     assert world.colliding_links(UPRIGHT)[0] == ("forearm_link", "b")

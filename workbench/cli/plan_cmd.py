@@ -107,7 +107,8 @@ def summary(name: str, result) -> str:
             f"{1e3 * s['smoothing_time_s']:.1f} ms",
             f"  {s['iterations']} iterations, {s['samples']} samples, "
             f"{s['tree_nodes']} tree nodes, {s['collision_checks']} collision checks",
-            f"  ({s['collided_samples']} colliding samples, {s['density_rejected']} density-rejected)",
+            f"  ({s['collided_samples']} colliding samples, "
+            f"{s['density_rejected']} density-rejected)",
             f"  path: {len(result.path)} nodes, cost {raw:.3f} {unit} raw -> "
             f"{len(result.shortcut_path)} after shortcut -> {cost:.3f} {unit} smoothed"
             + (" (B-spline fell back to the shortcut)" if s.get("smoothing_fell_back") else ""),

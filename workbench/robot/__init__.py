@@ -9,8 +9,8 @@ from workbench.robot.ur3 import (
     SRDF_PATH,
     TCP,
     TOOL0,
-    URDF_PATH,
     UR3,
+    URDF_PATH,
     load_ur3,
     pose_from_xyz_rpy,
 )

@@ -71,7 +71,7 @@ def _clamped_acos(c: float, tol: float = 1e-9) -> float | None:
 def solve_ik(
     base_M_tool0: np.ndarray, dh: DHParameters = UR3_DH, q6_if_singular: float = 0.0
 ) -> np.ndarray:
-    """All closed-form solutions (k, 6), k <= 8, for a tool0 pose in base_link, wrapped to (-pi, pi].
+    """All closed-form solutions (k, 6), k <= 8, for a tool0 pose in base_link, in (-pi, pi].
 
     At a wrist singularity (sin q5 = 0) q6 is not determined; `q6_if_singular` is used then.
     """

@@ -15,7 +15,7 @@ from collections.abc import Iterable
 import numpy as np
 import pinocchio as pin
 
-from workbench.robot.ur3 import SRDF_PATH, URDF_PATH, UR3, pose_from_xyz_rpy
+from workbench.robot.ur3 import SRDF_PATH, UR3, URDF_PATH, pose_from_xyz_rpy
 from workbench.scene.model import Scene
 from workbench.world.shapes import Obstacle, octree_obstacle, scene_obstacles
 
@@ -29,9 +29,7 @@ _STATIC_LINKS = ("base_link",)
 def disabled_link_pairs(srdf_path=SRDF_PATH) -> set[frozenset[str]]:
     """Link pairs whose self-collision is not checked, read from the SRDF."""
     root = ET.parse(srdf_path).getroot()
-    return {
-        frozenset((e.get("link1"), e.get("link2"))) for e in root.iter("disable_collisions")
-    }
+    return {frozenset((e.get("link1"), e.get("link2"))) for e in root.iter("disable_collisions")}
 
 
 class ArmWorld:
@@ -139,7 +137,9 @@ class ArmWorld:
         q = np.asarray(q, dtype=float)
         if not self.robot.within_limits(q):
             return False
-        return not pin.computeCollisions(self.robot.model, self.robot.data, self._broadphase, q, True)
+        return not pin.computeCollisions(
+            self.robot.model, self.robot.data, self._broadphase, q, True
+        )
 
     def is_state_valid_all_pairs(self, q: np.ndarray) -> bool:
         """`is_state_valid` without the broad phase: every collision pair is tested. Slower; an
