@@ -1,0 +1,201 @@
+"""`workbench bench planning`: the UR3 in seeded random orchard scenes (benchmarks.md).
+
+Every planner solves the same problems: scene i is `random_scene(seed + i)`, its X_end is chosen
+once (the same goal for every planner), and each planner's run is seeded with `seed + i`.
+Every successful smoothed path is checked again, independently: a fresh world with no broad
+phase (every collision pair tested) at a five times finer edge resolution.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from workbench.api import Problem, make_problem, solve
+from workbench.bench.common import BenchmarkOutput, progress, summarise
+from workbench.planners import make_options
+from workbench.scene import random_scene
+from workbench.smoothing import SmoothingOptions
+from workbench.world.arm import ArmWorld
+
+log = logging.getLogger(__name__)
+
+PLANNERS = ("irrt", "rrt", "rrt-connect", "rrt-star", "rrt-star-connect", "informed-rrt-star")
+RECHECK_REFINEMENT = 5  # the independent check's resolution is 5x finer
+
+COLUMNS = [
+    ("planner", "planner", "{}"),
+    ("runs", "runs", "{}"),
+    ("success_rate", "success", "{:.0%}"),
+    ("plan_time_median_s", "plan median (ms)", "{:.1f}"),
+    ("plan_time_p90_s", "plan p90 (ms)", "{:.1f}"),
+    ("total_time_median_s", "plan+smooth median (ms)", "{:.1f}"),
+    ("total_time_p90_s", "plan+smooth p90 (ms)", "{:.1f}"),
+    ("collision_checks_median", "checks", "{:.0f}"),
+    ("samples_median", "samples", "{:.0f}"),
+    ("raw_cost_median_rad", "raw cost (rad)", "{:.2f}"),
+    ("cost_median_rad", "smoothed cost (rad)", "{:.2f}"),
+    ("recheck_failures", "recheck failures", "{}"),
+]
+_MS_KEYS = ("plan_time_median_s", "plan_time_p90_s", "total_time_median_s", "total_time_p90_s")
+
+
+@dataclass(frozen=True)
+class Case:
+    index: int
+    seed: int
+    problem: Problem
+
+
+def orchard_problems(runs: int, seed: int) -> list[Case]:
+    """The benchmark's problems: scene i = random_scene(seed + i), X_end chosen once."""
+    cases = []
+    for i in range(runs):
+        scene = random_scene(seed + i)
+        problem = make_problem(scene, np.random.default_rng(seed + i))
+        cases.append(Case(i, seed + i, problem))
+    return cases
+
+
+def independent_recheck(problem: Problem, path: np.ndarray) -> bool:
+    """Every state along `path` at 1/5 of the planning resolution, every collision pair."""
+    world = ArmWorld.from_scene(
+        problem.scene, resolution=problem.world.resolution / RECHECK_REFINEMENT
+    )
+    for a, b in zip(path[:-1], path[1:], strict=True):
+        n = world.motion_steps(a, b)
+        for k in range(n + 1):
+            if not world.is_state_valid_all_pairs(a + (k / n) * (b - a)):
+                return False
+    return True
+
+
+def run_planner(case: Case, planner: str, params: dict[str, Any]) -> dict[str, Any]:
+    options = make_options(planner, **params)
+    result = solve(
+        case.problem,
+        planner,
+        options,
+        SmoothingOptions(),
+        np.random.default_rng(case.seed),
+        seed=case.seed,
+    )
+    record: dict[str, Any] = {"success": result.success, "status": result.status}
+    if result.success:
+        s = result.stats
+        record.update(
+            plan_time_s=s["planning_time_s"],
+            total_time_s=s["planning_time_s"] + s["smoothing_time_s"],
+            collision_checks=s["collision_checks"],
+            samples=s["samples"],
+            raw_cost=s["raw_path_cost_rad"],
+            cost=s["path_cost_rad"],
+            recheck_ok=independent_recheck(case.problem, result.smoothed_path),
+        )
+    return record
+
+
+def summarise_runs(planner: str, records: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    ok = [r for r in records if r["success"]]
+
+    def stat(key: str, which: str):
+        return summarise(r[key] for r in ok)[which]
+
+    return {
+        "planner": planner,
+        "runs": len(records),
+        "success_rate": len(ok) / len(records) if records else None,
+        "plan_time_median_s": stat("plan_time_s", "median"),
+        "plan_time_p90_s": stat("plan_time_s", "p90"),
+        "total_time_median_s": stat("total_time_s", "median"),
+        "total_time_p90_s": stat("total_time_s", "p90"),
+        "total_time_mean_s": stat("total_time_s", "mean"),
+        "collision_checks_median": stat("collision_checks", "median"),
+        "samples_median": stat("samples", "median"),
+        "raw_cost_median_rad": stat("raw_cost", "median"),
+        "cost_median_rad": stat("cost", "median"),
+        "cost_mean_rad": stat("cost", "mean"),
+        "recheck_failures": sum(1 for r in ok if not r["recheck_ok"]),
+        "failures": _count_statuses(records),
+    }
+
+
+def _count_statuses(records: Sequence[dict[str, Any]]) -> dict[str, int]:
+    counts: dict[str, int] = {}
+    for r in records:
+        if not r["success"]:
+            counts[r["status"]] = counts.get(r["status"], 0) + 1
+    return counts
+
+
+def benchmark(
+    runs: int, seed: int, planners: Sequence[str], params: dict[str, dict[str, Any]] | None = None
+) -> tuple[list[dict[str, Any]], dict[str, list[dict[str, Any]]]]:
+    """Rows (one per planner) and the per-run records."""
+    params = params or {}
+    cases = orchard_problems(runs, seed)
+    records: dict[str, list[dict[str, Any]]] = {p: [] for p in planners}
+    for case in progress(cases, "planning"):
+        for planner in planners:
+            records[planner].append(run_planner(case, planner, params.get(planner, {})))
+    return [summarise_runs(p, records[p]) for p in planners], records
+
+
+def _for_display(row: dict[str, Any]) -> dict[str, Any]:
+    shown = dict(row)
+    for key in _MS_KEYS:
+        if shown.get(key) is not None:
+            shown[key] = 1e3 * shown[key]
+    return shown
+
+
+def run(args: argparse.Namespace) -> int:
+    runs = args.runs if args.runs is not None else 50
+    seed = args.seed if args.seed is not None else 0
+    out_dir = args.out or "out/bench-planning"
+    planners = tuple(getattr(args, "planners", None) or PLANNERS)
+    rows, records = benchmark(runs, seed, planners)
+    output = BenchmarkOutput(
+        "planning", out_dir, {"runs": runs, "seed": seed, "planners": planners}
+    )
+    display = [_for_display(r) for r in rows]
+
+    def plot_times(fig) -> None:
+        ax = fig.add_subplot(111)
+        data = [[1e3 * r["total_time_s"] for r in records[p] if r["success"]] for p in planners]
+        ax.boxplot(data, tick_labels=list(planners), showfliers=False)
+        ax.set_ylabel("planning + smoothing (ms)")
+        ax.set_yscale("log")
+        ax.set_title(f"UR3 orchard scenes, {runs} runs")
+
+    def plot_costs(fig) -> None:
+        ax = fig.add_subplot(111)
+        data = [[r["cost"] for r in records[p] if r["success"]] for p in planners]
+        ax.boxplot(data, tick_labels=list(planners), showfliers=False)
+        ax.set_ylabel("smoothed joint path cost (rad)")
+
+    paths = output.write(
+        rows,
+        columns=COLUMNS,
+        plots={"planning_time": plot_times, "path_cost": plot_costs},
+        title=f"bench planning: UR3, {runs} random orchard scenes",
+        extra={"display_rows": display},
+    )
+    _rewrite_markdown_in_ms(paths["md"], output, display)
+    print(paths["md"].read_text(encoding="utf-8"))
+    return 0
+
+
+def _rewrite_markdown_in_ms(md_path, output: BenchmarkOutput, display_rows) -> None:
+    from workbench.bench.common import markdown_table
+
+    text = md_path.read_text(encoding="utf-8").splitlines()
+    header = [line for line in text[:3]]
+    md_path.write_text(
+        "\n".join([*header, "", markdown_table(display_rows, COLUMNS), ""]), encoding="utf-8"
+    )
