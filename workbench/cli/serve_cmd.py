@@ -1,0 +1,45 @@
+"""`workbench serve`: the browser workbench."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser("serve", help="the browser workbench (viser)")
+    p.add_argument(
+        "--host",
+        default="127.0.0.1",
+        help="interface to bind (default 127.0.0.1: this machine only)",
+    )
+    p.add_argument("--port", type=int, default=8080, help="port (default 8080)")
+    p.add_argument("--scene", metavar="FILE", help="a vsirrt-scene/1 or vsirrt-points/1 file")
+    p.add_argument("--demo", action="store_true", help="start the teaching tour in every tab")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    import time
+
+    from workbench.cli import InvalidInput
+
+    if not 0 < args.port < 65536:
+        raise InvalidInput(f"--port: {args.port} is not in 1..65535")
+    scene = None
+    if args.scene:
+        from workbench.scene import load_any
+
+        try:
+            scene = load_any(args.scene)
+        except OSError as exc:
+            raise InvalidInput(f"--scene: cannot read {args.scene}: {exc.strerror}") from None
+    from workbench.server import Workbench
+
+    app = Workbench(host=args.host, port=args.port, scene=scene, demo=args.demo)
+    print(f"VS-IRRT workbench at {app.url}  (Ctrl-C stops it)", flush=True)
+    try:
+        while True:
+            time.sleep(3600)
+    except KeyboardInterrupt:
+        app.stop()
+    return 0

@@ -1,0 +1,516 @@
+"""The viser server and one `Session` per connected browser tab.
+
+Each tab gets its own session (scene, options, last result, job runner): see the package
+docstring for why. All long work (planning, servoing, recording) runs on the session's
+`JobRunner` thread, never on viser's callback threads.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import viser
+
+from workbench.scene.model import PointScene, Scene
+from workbench.server import backend
+from workbench.server.controls import Controls
+from workbench.server.jobs import CancelToken, Job, JobRunner
+from workbench.server.scene_view import (
+    RAW_PATH,
+    SHORTCUT_PATH,
+    SMOOTHED_PATH,
+    SceneView,
+)
+
+log = logging.getLogger(__name__)
+
+DEFAULT_SCENE_SEED = 1
+
+
+@dataclass
+class Timing:
+    """Server-side timestamps (time.perf_counter) of one plan request, for latency reports."""
+
+    reason: str
+    requested: float
+    drawn: float | None = None
+    status: str | None = None
+
+
+def default_scene() -> Scene:
+    """The built-in demo scene: `scenes/demo.json` when present, else a seeded orchard."""
+    from workbench.scene import load_scene, random_scene
+
+    demo = Path(__file__).resolve().parents[2] / "scenes" / "demo.json"
+    if demo.exists():
+        return load_scene(demo)
+    return random_scene(DEFAULT_SCENE_SEED)
+
+
+def parse_scene_bytes(name: str, content: bytes) -> Scene | PointScene:
+    """An uploaded file -> a validated scene; ValueError (SceneError) naming the problem."""
+    from workbench.scene import (
+        point_scene_from_dict,
+        scene_from_dict,
+        validate_point_scene,
+        validate_scene,
+    )
+    from workbench.scene.io import parse_text
+
+    try:
+        text = content.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{name}: not a UTF-8 text file ({exc.reason})") from None
+    doc = parse_text(text, source=name, yaml=name.endswith((".yaml", ".yml")))
+    if isinstance(doc, dict) and doc.get("format") == "vsirrt-points/1":
+        return validate_point_scene(point_scene_from_dict(doc))
+    return validate_scene(scene_from_dict(doc))
+
+
+class Session:
+    """One browser tab: its scene, options, view, last result and one job at a time."""
+
+    def __init__(self, app: Workbench, client: viser.ClientHandle, scene: Scene | PointScene):
+        self.app = app
+        self.client = client
+        self.scene: Scene | PointScene = scene
+        self.view = SceneView(client)
+        self.controls = Controls(client.gui)
+        self.jobs = JobRunner(
+            name=f"session-{client.client_id}", on_busy=self._on_busy, on_error=self._on_job_error
+        )
+        self.outcome: backend.Outcome | None = None
+        self.plan_params: dict[str, Any] | None = None  # options of the last plan started
+        self.runs: list[dict[str, Any]] = []  # comparison rows on the current scene
+        self.timings: list[Timing] = []
+        self.gizmo: Any = None
+        self._ghost_lock = threading.Lock()
+        self._last_good_target: tuple[float, float, float] | None = None
+        self.servo: Any = None  # workbench.server.servo_view.ServoView, built lazily
+        self._wire()
+        self.set_scene(scene, announce=False)
+
+    # -- wiring -----------------------------------------------------------------------------
+    def _wire(self) -> None:
+        c = self.controls
+        b = c.buttons
+        b["Plan"].on_click(lambda _e: self.request_plan("button"))
+        b["Animate"].on_click(lambda _e: self.animate())
+        b["Random scene"].on_click(lambda _e: self.random_scene())
+        b["Save scene"].on_click(lambda _e: self.save_scene())
+        b["Export"].on_click(lambda _e: self.export())
+        b["Record"].on_click(lambda _e: self.record())
+        b["Servo"].on_click(lambda _e: self.run_servo())
+        b["Pick"].on_click(lambda _e: self.run_pick())
+        b["Demo"].on_click(lambda _e: self.demo())
+        c.upload.on_upload(lambda _e: self.load_upload(c.upload.value.name, c.upload.value.content))
+        c.show_tree.on_update(lambda _e: self._set_tree_visible(c.show_tree.value))
+        c.show_perceived.on_update(
+            lambda _e: self.view.set_perceived_visible(c.show_perceived.value)
+        )
+        c.collision_geometry.on_update(
+            lambda _e: self.view.set_geometry(c.collision_geometry.value)
+        )
+        for s in c.joints:
+            s.on_update(lambda _e: self._start_changed())
+
+    def _set_tree_visible(self, visible: bool) -> None:
+        if self.view.tree is not None:
+            self.view.tree.visible = visible
+
+    def _on_busy(self, busy: bool) -> None:
+        self.controls.set_busy(busy)
+
+    def _on_job_error(self, job: Job, exc: BaseException) -> None:
+        self.controls.set_status("error", f"{job.label}: {exc}")
+
+    def close(self) -> None:
+        self.jobs.close(timeout=2.0)
+
+    # -- scene ------------------------------------------------------------------------------
+    def set_scene(self, scene: Scene | PointScene, *, announce: bool = True) -> None:
+        """Show a new (already validated) scene; the previous result is dropped."""
+        self.scene = scene
+        self.outcome = None
+        self.runs = []
+        with self.client.atomic():
+            self.view.show_scene(scene)
+            if self.gizmo is not None:
+                self.gizmo.remove()
+                self.gizmo = None
+            c = self.controls
+            if isinstance(scene, Scene):
+                self._last_good_target = scene.target.center
+                self.gizmo = self.client.scene.add_transform_controls(
+                    "/target_gizmo",
+                    scale=0.12,
+                    disable_rotations=True,
+                    position=scene.target.center,
+                    depth_test=False,
+                )
+                self.gizmo.on_update(lambda _e: self._gizmo_moved(final=False))
+                self.gizmo.on_drag_end(lambda _e: self._gizmo_moved(final=True))
+                c.set_start_configuration(np.asarray(scene.robot.start, float))
+                step = c.sliders["step"]
+                step.min, step.max, step.step, step.value = 0.02, 1.0, 0.01, 0.2
+                self._set_camera_view(np.asarray(scene.target.center, float))
+            else:
+                s = backend.point_step(scene)
+                step = c.sliders["step"]
+                step.min, step.max, step.step = s / 10, s * 5, s / 20
+                step.value = s
+                self.client.camera.position = (1.0, -1.6, 2.4) if scene.dim == 2 else (3, -2, 2.5)
+                self.client.camera.look_at = (1.0, 1.0, 0.0) if scene.dim == 2 else (1, 1, 1)
+            c.set_status("idle")
+            c.stats.content = "no run yet"
+            c.compare.content = ""
+        if announce:
+            self.controls.show_message(f"loaded scene {scene.name!r}")
+
+    def _set_camera_view(self, target: np.ndarray) -> None:
+        mid = target / 2
+        self.client.camera.position = tuple(mid + np.array([0.9, -0.9, 0.6]))
+        self.client.camera.look_at = tuple(mid + np.array([0, 0, 0.15]))
+
+    def load_upload(self, name: str, content: bytes) -> bool:
+        """A scene file from the page; a bad one shows the error and keeps the old scene."""
+        try:
+            scene = parse_scene_bytes(name, content)
+        except ValueError as exc:
+            self.controls.show_message(f"could not load {name}: {exc}")
+            return False
+        self.jobs.cancel()
+        self.jobs.wait_idle(10.0)
+        self.set_scene(scene)
+        return True
+
+    def random_scene(self) -> None:
+        from workbench.scene import random_scene
+
+        seed = int(self.controls.seed.value)
+
+        def work(token: CancelToken) -> None:
+            self.controls.set_status("generating", f"random scene, seed {seed}")
+            scene = random_scene(seed)
+            if not token.cancelled:
+                self.set_scene(scene)
+
+        self.jobs.submit(work, label="random scene")
+
+    def save_scene(self) -> None:
+        from workbench.scene import dumps_point_scene, dumps_scene
+
+        s = self.scene
+        text = dumps_point_scene(s) if isinstance(s, PointScene) else dumps_scene(s)
+        self.client.send_file_download(f"{s.name or 'scene'}.json", text.encode())
+        self.controls.show_message(f"scene {s.name!r} sent as a download")
+
+    def export(self) -> None:
+        o = self.outcome
+        if o is None:
+            self.controls.show_message("nothing to export: press Plan first")
+            return
+        import json
+
+        self.client.send_file_download(
+            "result.json", (json.dumps(o.to_json(), indent=1) + "\n").encode()
+        )
+        self.client.send_file_download("paths.csv", o.to_csv().encode())
+        self.controls.show_message("result.json and paths.csv sent as downloads")
+
+    # -- start configuration and the fruit gizmo ---------------------------------------------
+    def _start_changed(self) -> None:
+        if not isinstance(self.scene, Scene) or self.jobs.busy:
+            return
+        from dataclasses import replace
+
+        q = self.controls.start_configuration()
+        self.scene = replace(self.scene, robot=replace(self.scene.robot, start=tuple(q)))
+        self.view.set_robot(q)
+        if self.view.robot is not None:
+            p = self.view.robot.frame_pose(q, "camera_optical_frame")[:3, 3]
+            self.controls.camera_readout.content = (
+                f"camera at ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m"
+            )
+
+    def _gizmo_moved(self, *, final: bool) -> None:
+        if self.gizmo is None:
+            return
+        self.move_target(tuple(float(v) for v in self.gizmo.position), final=final)
+
+    def move_target(self, center: tuple[float, float, float], *, final: bool = True) -> Job | None:
+        """Move the target fruit (the gizmo's drag, or a test): show the ghost X_end arm and
+        replan, latest wins. A fruit out of reach or inside an obstacle keeps the last good
+        scene and plan and says why; at the drag's end the gizmo snaps back to it."""
+        if not isinstance(self.scene, Scene):
+            return None
+        from workbench.scene import validate_scene
+
+        candidate = self.scene.with_target(center)
+        try:
+            validate_scene(candidate)
+        except ValueError as exc:
+            self.controls.show_message(f"fruit not moved: {exc}")
+            self.view.set_ghost(self.view.robot and np.asarray(self.scene.robot.start), ok=False)
+            if final and self.gizmo is not None and self._last_good_target is not None:
+                self.gizmo.position = self._last_good_target
+            return None
+        self.controls.show_message("")
+        self.scene = candidate
+        self._last_good_target = candidate.target.center
+        self.view.move_target_mesh(candidate.target.center, candidate.target.radius)
+        if self.gizmo is not None and final:
+            self.gizmo.position = candidate.target.center
+        self._update_ghost(candidate)
+        if final or (self.controls.live_replan.value and not self.jobs.busy):
+            return self.request_plan("drag-end" if final else "drag")
+        return None
+
+    def _update_ghost(self, scene: Scene) -> None:
+        """IK for a quick X_end while dragging (skipped while the previous one still runs)."""
+        if not self._ghost_lock.acquire(blocking=False):
+            return
+        try:
+            from workbench.endpoint import EndpointOptions, choose_endpoint
+            from workbench.world import ArmWorld
+
+            world = ArmWorld.from_scene(scene)
+            ep = choose_endpoint(
+                scene,
+                world.robot,
+                world.is_state_valid,
+                np.asarray(scene.robot.start, float),
+                np.random.default_rng(int(self.controls.seed.value)),
+                EndpointOptions(max_attempts=40),
+            )
+            if ep.success:
+                self.view.set_ghost(ep.q, ok=True)
+            else:
+                self.view.set_ghost(np.asarray(scene.robot.start, float), ok=False)
+                self.controls.show_message(f"X_end: {ep.status.value} (fruit out of reach?)")
+        finally:
+            self._ghost_lock.release()
+
+    # -- planning ---------------------------------------------------------------------------
+    def current_request(self) -> tuple[str, int, str, dict[str, Any]]:
+        c = self.controls
+        params = c.params()
+        if isinstance(self.scene, Scene):
+            params["orientation"] = c.endpoint_mode.value
+        return c.planner.value, int(c.seed.value), c.world.value, params
+
+    def request_plan(
+        self, reason: str = "button", on_done: Callable[[backend.Outcome], None] | None = None
+    ) -> Job | None:
+        """Validate the panel's options and queue a plan (latest wins). Bad options show a
+        message and leave the previous state as it was."""
+        planner, seed, world, params = self.current_request()
+        try:
+            backend.validate_params(
+                planner, {k: v for k, v in params.items() if k != "orientation"}
+            )
+        except ValueError as exc:
+            self.controls.show_message(f"not planned: {exc}")
+            return None
+        self.controls.show_message("")
+        timing = Timing(reason, time.perf_counter())
+        self.timings.append(timing)
+        scene = self.scene
+        self.plan_params = dict(params, planner=planner, seed=seed, world=world)
+
+        def work(token: CancelToken) -> backend.Outcome | None:
+            return self._plan_job(token, scene, planner, seed, world, params, timing, on_done)
+
+        return self.jobs.submit(work, label=f"plan ({reason})")
+
+    def _plan_job(self, token, scene, planner, seed, world, params, timing, on_done):
+        c = self.controls
+        view = self.view
+        max_it = max(1, int(params.get("max_iterations", 20000)))
+        with self.client.atomic():
+            view.clear_plan()
+            view.set_ghost(None)
+            c.set_status("planning", f"{planner}, seed {seed}")
+        if isinstance(scene, PointScene):
+            view.draw_ellipsoid(
+                np.asarray(scene.start), np.asarray(scene.goal), float(params.get("gamma", 0.5))
+            )
+
+        def progress(p) -> bool:
+            if token.cancelled:
+                return False
+            if view.add_tree_nodes(p.new_nodes, p.new_parents, p.new_tree_ids, p.new_collided):
+                c.progress.value = min(100.0, 100.0 * p.iteration / max_it)
+            return not token.cancelled
+
+        try:
+            out = backend.run_plan(
+                scene, planner=planner, seed=seed, world=world, params=params, callback=progress
+            )
+        except ValueError as exc:  # options the panel could not check alone
+            c.show_message(f"not planned: {exc}")
+            c.set_status("invalid_input")
+            return None
+        if token.cancelled or out.status == "cancelled":
+            return None
+        self._draw_outcome(out, scene, params)
+        timing.drawn = time.perf_counter()
+        timing.status = out.status
+        self.outcome = out
+        if on_done is not None:
+            on_done(out)
+        return out
+
+    def _draw_outcome(self, out: backend.Outcome, scene, params) -> None:
+        c, view = self.controls, self.view
+        with self.client.atomic():
+            if out.tree is not None:
+                drawn = len(view._tree_pos) + sum(len(b[0]) for b in view._pending)
+                t = out.tree
+                rewired = out.planner in ("rrt-star", "rrt-star-connect", "informed-rrt-star")
+                if rewired or drawn > len(t.nodes):
+                    view.draw_tree(t.nodes, t.parents, t.tree_ids, t.collided)
+                else:
+                    sent_col = view.tree.collided_count if view.tree is not None else 0
+                    view.add_tree_nodes(
+                        t.nodes[drawn:],
+                        t.parents[drawn:],
+                        t.tree_ids[drawn:],
+                        t.collided[sent_col:],
+                        force=True,
+                    )
+            draw_ellipsoid = out.planner == "irrt" or isinstance(scene, PointScene)
+            if out.goal is not None and draw_ellipsoid:
+                view.draw_ellipsoid(out.start, out.goal, float(params.get("gamma", 0.5)))
+            if out.goal is not None:
+                view.draw_goals(out.goal[None, :])
+            if out.shell is not None:
+                view.draw_endpoint(out.oMcam_end, out.shell[0], out.shell[1], out.shell[2])
+            view.draw_path("raw", out.path, RAW_PATH)
+            view.draw_path("shortcut", out.shortcut_path, SHORTCUT_PATH)
+            view.draw_path("smoothed", out.smoothed_path, SMOOTHED_PATH)
+            if out.success and isinstance(scene, Scene):
+                view.set_ghost(out.goal, ok=True)
+            detail = ""
+            if out.colliding_links:
+                detail = "colliding: " + ", ".join(f"{a} / {b}" for a, b in out.colliding_links)
+                view.set_ghost(
+                    out.goal if out.status == "goal_in_collision" else out.start, ok=False
+                )
+            elif out.status == "goal_unreachable":
+                detail = "no camera pose in the X_end shell has a collision-free IK solution"
+            elif out.status == "budget_exhausted":
+                detail = "the iteration budget ran out before the tree reached X_end"
+            c.set_status(out.status, detail)
+            c.set_stats(out.stats_rows())
+            self.runs.append(
+                {
+                    "planner": out.planner,
+                    "seed": out.seed,
+                    "status": out.status,
+                    "time_s": float(out.stats.get("planning_time_s", float("nan"))),
+                    "nodes": out.stats.get("tree_nodes", 0),
+                    "cost": float(out.stats.get("path_cost_rad", float("nan"))),
+                }
+            )
+            c.set_comparison(self.runs)
+
+    # -- animate / servo / pick / record / demo -----------------------------------------------
+    def animate(self) -> Job | None:
+        o = self.outcome
+        if o is None or not o.success or not isinstance(self.scene, Scene):
+            self.controls.show_message("nothing to animate: plan a path first")
+            return None
+        path = o.smoothed_path
+
+        def work(token: CancelToken) -> None:
+            self.controls.set_status("animating")
+            for k, q in enumerate(path):
+                if token.cancelled:
+                    return
+                self.view.set_robot(q)
+                self.controls.progress.value = 100.0 * (k + 1) / len(path)
+                time.sleep(1 / 30)
+            self.controls.set_status(o.status)
+
+        return self.jobs.submit(work, label="animate")
+
+    def run_servo(self) -> Job | None:
+        from workbench.server import servo_view
+
+        return servo_view.start(self)
+
+    def run_pick(self) -> Job | None:
+        from workbench.server import servo_view
+
+        return servo_view.start_pick(self)
+
+    def record(self) -> Job | None:
+        from workbench.server import recording
+
+        return recording.start(self)
+
+    def demo(self) -> Job | None:
+        from workbench.server import tour
+
+        return tour.start(self)
+
+
+class Workbench:
+    """The viser server with a session per client. `serve()` blocks; tests use it in-process."""
+
+    def __init__(
+        self,
+        *,
+        host: str = "127.0.0.1",
+        port: int = 8080,
+        scene: Scene | PointScene | None = None,
+        demo: bool = False,
+    ) -> None:
+        self.scene = scene if scene is not None else default_scene()
+        self.demo_on_connect = demo
+        self.server = viser.ViserServer(host=host, port=port, label="VS-IRRT workbench")
+        self.server.gui.configure_theme(control_width="large")
+        self.sessions: dict[int, Session] = {}
+        self._lock = threading.Lock()
+        self._cv = threading.Condition(self._lock)
+        self.server.on_client_connect(self._connect)
+        self.server.on_client_disconnect(self._disconnect)
+
+    @property
+    def url(self) -> str:
+        return f"http://{self.server.get_host()}:{self.server.get_port()}"
+
+    def _connect(self, client: viser.ClientHandle) -> None:
+        session = Session(self, client, self.scene)
+        with self._cv:
+            self.sessions[client.client_id] = session
+            self._cv.notify_all()
+        if self.demo_on_connect:
+            session.demo()
+
+    def _disconnect(self, client: viser.ClientHandle) -> None:
+        with self._cv:
+            session = self.sessions.pop(client.client_id, None)
+        if session is not None:
+            session.close()
+
+    def wait_for_sessions(self, n: int, timeout: float = 60.0) -> list[Session]:
+        """Block until at least n clients are connected; their sessions in connection order."""
+        with self._cv:
+            ok = self._cv.wait_for(lambda: len(self.sessions) >= n, timeout)
+            if not ok:
+                raise TimeoutError(f"{len(self.sessions)} of {n} clients connected")
+            return [self.sessions[k] for k in sorted(self.sessions)]
+
+    def stop(self) -> None:
+        for s in list(self.sessions.values()):
+            s.close()
+        self.server.stop()

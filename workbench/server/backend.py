@@ -1,0 +1,238 @@
+"""The server's one door to the planning stack: a run on an arm scene (through
+`workbench.api.plan`) or on a point scene (planner + `PointWorld` + greedy shortcut), with the
+same outcome record either way, so the view draws both alike.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from workbench import planners
+from workbench.scene.model import PointScene, Scene
+
+SMOOTHING_KEYS = ("shortcut", "bspline")
+
+
+@dataclass(kw_only=True)
+class Outcome:
+    """One finished run. Paths are (n, d) (empty unless success); tree is the planner's tree
+    (None when the run never reached the planner, e.g. an unreachable fruit)."""
+
+    status: str
+    planner: str
+    seed: int
+    params: dict[str, Any]
+    start: np.ndarray
+    goal: np.ndarray | None
+    path: np.ndarray
+    shortcut_path: np.ndarray
+    smoothed_path: np.ndarray
+    stats: dict[str, Any]
+    tree: planners.Tree | None
+    oMcam_end: np.ndarray | None = None
+    shell: tuple[np.ndarray, float, float] | None = None  # (centre (3,), R_min, R_max)
+    result: Any = None  # workbench.api.PlanResult for arm scenes
+    colliding_links: list[tuple[str, str]] = field(default_factory=list)
+
+    @property
+    def success(self) -> bool:
+        return self.status == "success"
+
+    def to_json(self) -> dict[str, Any]:
+        if self.result is not None:
+            return self.result.to_json()
+
+        def rows(a):
+            return [] if a is None else np.asarray(a, float).tolist()
+
+        return {
+            "format": "vsirrt-result/1",
+            "status": self.status,
+            "planner": self.planner,
+            "seed": self.seed,
+            "params": self.params,
+            "start": rows(self.start),
+            "goal": rows(self.goal),
+            "path": rows(self.path),
+            "shortcut_path": rows(self.shortcut_path),
+            "smoothed_path": rows(self.smoothed_path),
+            "stats": self.stats,
+        }
+
+    def to_csv(self) -> str:
+        """The three paths as rows `stage, index, x_0 .. x_{d-1}`."""
+        out = io.StringIO()
+        w = csv.writer(out)
+        d = len(self.start)
+        w.writerow(["stage", "index", *[f"x{i}" for i in range(d)]])
+        for stage, p in (
+            ("raw", self.path),
+            ("shortcut", self.shortcut_path),
+            ("smoothed", self.smoothed_path),
+        ):
+            for i, row in enumerate(np.asarray(p, float).reshape(-1, d)):
+                w.writerow([stage, i, *(f"{v:.6f}" for v in row)])
+        return out.getvalue()
+
+    def stats_rows(self) -> dict[str, Any]:
+        s = self.stats
+        rows = {"status": self.status, "planner": self.planner, "seed": self.seed}
+        for key, label in (
+            ("planning_time_s", "planning time (s)"),
+            ("smoothing_time_s", "smoothing time (s)"),
+            ("samples", "samples"),
+            ("tree_nodes", "tree nodes"),
+            ("collision_checks", "collision checks"),
+            ("collided_samples", "colliding samples"),
+            ("density_rejected", "density rejected"),
+            ("raw_path_cost_rad", "raw cost"),
+            ("shortcut_path_cost_rad", "shortcut cost"),
+            ("path_cost_rad", "smoothed cost"),
+            ("smoothing_fell_back", "smoothing fell back"),
+        ):
+            if key in s:
+                rows[label] = s[key]
+        return rows
+
+
+def split_params(params: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+    planner_opts = {k: v for k, v in params.items() if k not in SMOOTHING_KEYS}
+    smoothing = {k: v for k, v in params.items() if k in SMOOTHING_KEYS}
+    return planner_opts, smoothing
+
+
+def validate_params(planner: str, params: dict[str, Any]) -> None:
+    """Raise ValueError (naming the option, its value and the allowed range) for bad options,
+    before any work starts."""
+    planner_opts, _ = split_params(params)
+    planners.make_options(planner, **planner_opts)
+
+
+def point_step(ps: PointScene) -> float:
+    """A steering range suited to the point scene's size (1/40 of the largest extent)."""
+    return float(max(b[1] - b[0] for b in ps.bounds)) / 40.0
+
+
+def run_plan(
+    scene: Scene | PointScene,
+    *,
+    planner: str,
+    seed: int,
+    world: str,
+    params: dict[str, Any],
+    callback: Callable[[planners.Progress], Any] | None = None,
+    callback_every: int = 50,
+) -> Outcome:
+    if isinstance(scene, PointScene):
+        return _run_points(scene, planner, seed, params, callback, callback_every)
+    from workbench import api
+
+    res = api.plan(
+        scene,
+        planner=planner,
+        seed=seed,
+        world=world,
+        callback=callback,
+        callback_every=callback_every,
+        **params,
+    )
+    ep = res.endpoint
+    colliding: list[tuple[str, str]] = []
+    if res.status == "start_in_collision" and res.world is not None:
+        colliding = res.world.colliding_links(res.start)
+    elif res.status == "goal_in_collision" and res.world is not None and res.goal is not None:
+        colliding = res.world.colliding_links(res.goal)
+    return Outcome(
+        status=res.status,
+        planner=planner,
+        seed=seed,
+        params=dict(params),
+        start=np.asarray(res.start, float),
+        goal=None if res.goal is None else np.asarray(res.goal, float),
+        path=res.path,
+        shortcut_path=res.shortcut_path,
+        smoothed_path=res.smoothed_path,
+        stats=dict(res.stats),
+        tree=None if res.raw is None else res.raw.tree,
+        oMcam_end=None if ep is None else ep.oMcam,
+        shell=None if ep is None else (np.asarray(ep.center, float), ep.r_min, ep.r_max),
+        result=res,
+        colliding_links=colliding,
+    )
+
+
+def _run_points(ps, planner, seed, params, callback, callback_every) -> Outcome:
+    from workbench.smoothing.cost import euclidean_length
+    from workbench.smoothing.shortcut import greedy_shortcut
+    from workbench.world.points import PointWorld
+
+    planner_opts, smoothing = split_params(params)
+    options = planners.make_options(planner, **planner_opts)
+    extent = float(max(b[1] - b[0] for b in ps.bounds))
+    world = PointWorld.from_scene(ps, resolution=min(0.5, extent / 400))
+    start, goal = np.asarray(ps.start, float), np.asarray(ps.goal, float)
+    rng = np.random.default_rng(seed)
+    raw = planners.PLANNERS[planner](options).plan(
+        world.space, world, start, goal, rng, callback=callback, callback_every=callback_every
+    )
+    empty = np.zeros((0, ps.dim))
+    stats: dict[str, Any] = {
+        "planning_time_s": raw.stats.planning_time_s,
+        "iterations": raw.stats.iterations,
+        "samples": raw.stats.samples,
+        "tree_nodes": raw.stats.tree_nodes,
+        "collision_checks": raw.stats.collision_checks,
+        "collided_samples": raw.stats.colliding_samples,
+        "density_rejected": raw.stats.density_rejected,
+    }
+    if not raw.success:
+        return Outcome(
+            status=raw.status.value,
+            planner=planner,
+            seed=seed,
+            params=dict(params),
+            start=start,
+            goal=goal,
+            path=empty,
+            shortcut_path=empty,
+            smoothed_path=empty,
+            stats=stats,
+            tree=raw.tree,
+        )
+    short = (
+        greedy_shortcut(raw.path, world.is_motion_valid)
+        if smoothing.get("shortcut", True)
+        else raw.path
+    )
+    # Point scenes are compared on raw and shortcut lengths (paper Table 1); the arm's
+    # B-spline stage needs joint-speed limits a point robot does not have.
+    stats.update(
+        raw_path_cost_rad=euclidean_length(raw.path),
+        shortcut_path_cost_rad=euclidean_length(short),
+        path_cost_rad=euclidean_length(short),
+        smoothing_fell_back=False,
+    )
+    return Outcome(
+        status="success",
+        planner=planner,
+        seed=seed,
+        params=dict(params),
+        start=start,
+        goal=goal,
+        path=raw.path,
+        shortcut_path=short,
+        smoothed_path=short,
+        stats=stats,
+        tree=raw.tree,
+    )
+
+
+def finite(x: float) -> float:
+    return x if isinstance(x, int | float) and math.isfinite(x) else float("nan")

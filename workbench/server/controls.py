@@ -1,0 +1,186 @@
+"""The workbench's GUI panel: the planner's options, the actions, the status line and stats.
+
+Labels are part of the interface (users and the browser tests find controls by their visible
+text): sliders `gamma`, `lambda`, `P_goal`, `P_min`, `P_max`, `step`, numbers `iterations`,
+`seed`; buttons `Plan`, `Animate`, `Servo`, `Pick`, `Random scene`, `Save scene`, `Export`,
+`Record`, `Demo`; the upload button `Load scene`. The status line is markdown reading
+`status: <status>`.
+
+`Controls` only builds widgets and reads them back (`params()`); what the buttons do is wired by
+the session (`workbench.server.app`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import viser
+
+PLANNER_NAMES = ("irrt", "rrt", "rrt-connect", "rrt-star", "rrt-star-connect", "informed-rrt-star")
+JOINT_LABELS = ("q1 base", "q2 shoulder", "q3 elbow", "q4 wrist 1", "q5 wrist 2", "q6 wrist 3")
+
+
+@dataclass(frozen=True)
+class Slider:
+    label: str  # visible label
+    param: str  # planner option name (interfaces spec)
+    lo: float
+    hi: float
+    step: float
+    initial: float
+
+
+# Ranges are those the options accept (IRRTOptions.__post_init__): a slider at its edge is still
+# valid; cross-field rules (P_min <= P_max < P_goal) are checked when a plan is requested.
+SLIDERS = (
+    Slider("gamma", "gamma", 0.05, 1.0, 0.05, 0.5),
+    Slider("lambda", "lambda", 0.05, 5.0, 0.05, 1.25),
+    Slider("P_goal", "p_goal", 0.0, 1.0, 0.01, 0.9),
+    Slider("P_min", "p_min", 0.0, 1.0, 0.01, 0.05),
+    Slider("P_max", "p_max", 0.0, 1.0, 0.01, 0.5),
+    Slider("step", "step", 0.02, 1.0, 0.01, 0.2),
+)
+# (visible label, option) of the IRRT components; the last two are post-processing switches.
+COMPONENTS = (
+    ("ellipsoid bias", "ellipsoid"),
+    ("adaptive P_out", "adaptive"),
+    ("density reduction", "density_reduction"),
+    ("greedy shortcut", "shortcut"),
+    ("B-spline", "bspline"),
+)
+IRRT_ONLY = {
+    "gamma",
+    "lambda",
+    "p_goal",
+    "p_min",
+    "p_max",
+    "ellipsoid",
+    "adaptive",
+    "density_reduction",
+}
+ACTIONS = (
+    "Plan",
+    "Animate",
+    "Servo",
+    "Pick",
+    "Random scene",
+    "Save scene",
+    "Export",
+    "Record",
+    "Demo",
+)
+
+
+class Controls:
+    """Widgets of one client's panel (built on `client.gui`)."""
+
+    def __init__(self, gui: viser.GuiApi, *, dof: int = 6) -> None:
+        self.gui = gui
+        self.status = gui.add_markdown("status: idle")
+        self.message = gui.add_markdown("")  # bad input and hints, kept beside the status
+        self.progress = gui.add_progress_bar(0.0, visible=False, animated=True)
+        with gui.add_folder("Planner"):
+            self.planner = gui.add_dropdown("planner", PLANNER_NAMES, initial_value="irrt")
+            self.world = gui.add_dropdown("world", ("true", "perceived"), initial_value="true")
+            self.endpoint_mode = gui.add_dropdown(
+                "endpoint", ("look-at", "paper"), initial_value="look-at"
+            )
+            self.sliders: dict[str, viser.GuiSliderHandle] = {
+                s.param: gui.add_slider(s.label, s.lo, s.hi, s.step, s.initial) for s in SLIDERS
+            }
+            self.iterations = gui.add_number("iterations", 20000, min=100, max=500000, step=100)
+            self.seed = gui.add_number("seed", 1, min=0, max=2**31 - 1, step=1)
+        with gui.add_folder("IRRT components"):
+            self.components = {param: gui.add_checkbox(label, True) for label, param in COMPONENTS}
+        with gui.add_folder("Actions"):
+            self.buttons: dict[str, viser.GuiButtonHandle] = {
+                name: gui.add_button(name) for name in ACTIONS
+            }
+            self.upload = gui.add_upload_button("Load scene", mime_type="*/*")
+        with gui.add_folder("View"):
+            self.show_tree = gui.add_checkbox("show tree", True)
+            self.show_perceived = gui.add_checkbox("show perceived world", False)
+            self.collision_geometry = gui.add_checkbox("collision geometry", False)
+            self.live_replan = gui.add_checkbox("replan on drag", True)
+        with gui.add_folder("Stats"):
+            self.stats = gui.add_markdown("no run yet")
+            self.compare = gui.add_markdown("")
+        with gui.add_folder("Start configuration", expand_by_default=False):
+            self.joints = [
+                gui.add_slider(f"{label} (deg)", -360.0, 360.0, 1.0, 0.0)
+                for label in JOINT_LABELS[:dof]
+            ]
+            self.camera_readout = gui.add_markdown("")
+        self._busy_widgets: list[Any] = [
+            *self.buttons.values(),
+            self.upload,
+            self.planner,
+            self.world,
+            self.endpoint_mode,
+            *self.joints,
+        ]
+
+    # -- reading ----------------------------------------------------------------------------
+    def params(self) -> dict[str, Any]:
+        """The planner options the panel sets, for `workbench.api.plan(**params)`; options the
+        chosen planner does not have are left out (IRRT's knobs mean nothing to RRT)."""
+        planner = self.planner.value
+        out: dict[str, Any] = {s.param: float(self.sliders[s.param].value) for s in SLIDERS}
+        out["max_iterations"] = int(self.iterations.value)
+        for param, box in self.components.items():
+            out[param] = bool(box.value)
+        if planner != "irrt":
+            out = {k: v for k, v in out.items() if k not in IRRT_ONLY}
+        return out
+
+    def start_configuration(self) -> np.ndarray:
+        """(6,) rad from the joint sliders (degrees)."""
+        return np.radians([float(s.value) for s in self.joints])
+
+    def set_start_configuration(self, q: np.ndarray) -> None:
+        for s, v in zip(self.joints, np.degrees(np.asarray(q, float)), strict=False):
+            s.value = float(round(v, 1))
+
+    # -- writing ----------------------------------------------------------------------------
+    def set_busy(self, busy: bool) -> None:
+        """Disable the actions while a job runs (one job per client); `Plan` stays enabled so
+        that a new request can supersede the running one (latest wins)."""
+        for w in self._busy_widgets:
+            w.disabled = busy and w is not self.buttons["Plan"]
+        self.progress.visible = busy
+        if not busy:
+            self.progress.value = 0.0
+
+    def set_status(self, status: str, detail: str = "") -> None:
+        self.status.content = f"status: {status}" + (f" — {detail}" if detail else "")
+
+    def show_message(self, text: str) -> None:
+        """A visible message for bad input (kept until the next one or a clear)."""
+        self.message.content = f"**{text}**" if text else ""
+
+    def set_stats(self, rows: dict[str, Any]) -> None:
+        lines = ["| | |", "|---|---|"]
+        for key, value in rows.items():
+            if isinstance(value, float):
+                value = "nan" if math.isnan(value) else f"{value:.4g}"
+            lines.append(f"| {key} | {value} |")
+        self.stats.content = "\n".join(lines)
+
+    def set_comparison(self, runs: list[dict[str, Any]]) -> None:
+        """A small table of the runs made on the current scene (one row per planner/seed)."""
+        if len(runs) < 2:
+            self.compare.content = ""
+            return
+        lines = [
+            "| planner | seed | status | time (s) | nodes | cost (rad) |",
+            "|---|---|---|---|---|---|",
+        ]
+        for r in runs[-6:]:
+            lines.append(
+                f"| {r['planner']} | {r['seed']} | {r['status']} | {r['time_s']:.3f} "
+                f"| {r['nodes']} | {r['cost']:.3f} |"
+            )
+        self.compare.content = "\n".join(lines)
