@@ -56,6 +56,15 @@ def dh_forward(dh: DHParameters, q: np.ndarray) -> np.ndarray:
     return T
 
 
+def rigid_inverse(T: np.ndarray) -> np.ndarray:
+    """Inverse of a (4,4) rigid transform: (R^T, -R^T p)."""
+    inv = np.eye(4)
+    R = T[:3, :3]
+    inv[:3, :3] = R.T
+    inv[:3, 3] = -R.T @ T[:3, 3]
+    return inv
+
+
 def wrap_to_pi(q: np.ndarray) -> np.ndarray:
     """Angles wrapped to (-pi, pi]."""
     w = np.mod(np.asarray(q, dtype=float) + np.pi, 2.0 * np.pi) - np.pi
@@ -85,7 +94,7 @@ def solve_ik(
         return np.zeros((0, 6))
     psi = np.arctan2(p05[1], p05[0])
     phi = np.arccos(np.clip(d4 / r05, -1.0, 1.0))
-    T60 = np.linalg.inv(T06)
+    T60 = rigid_inverse(T06)
     solutions = []
     for q1 in (psi + phi + np.pi / 2, psi - phi + np.pi / 2):
         s1, c1 = np.sin(q1), np.cos(q1)
@@ -103,9 +112,9 @@ def solve_ik(
                     (T60[0, 0] * s1 - T60[0, 1] * c1) / s5,
                 )
             T14 = (
-                np.linalg.inv(dh_link(dh, 0, q1))
+                rigid_inverse(dh_link(dh, 0, q1))
                 @ T06
-                @ np.linalg.inv(dh_link(dh, 4, q5) @ dh_link(dh, 5, q6))
+                @ rigid_inverse(dh_link(dh, 4, q5) @ dh_link(dh, 5, q6))
             )
             # Joints 2-4 are parallel: in frame 1 the wrist centre moves in the x-y plane
             # like a planar two-link arm with links a2 and a3.
@@ -116,7 +125,7 @@ def solve_ik(
                 continue
             for q3 in (acos3, -acos3):
                 q2 = np.arctan2(py, px) - np.arctan2(a3 * np.sin(q3), a2 + a3 * np.cos(q3))
-                T34 = np.linalg.inv(dh_link(dh, 1, q2) @ dh_link(dh, 2, q3)) @ T14
+                T34 = rigid_inverse(dh_link(dh, 1, q2) @ dh_link(dh, 2, q3)) @ T14
                 q4 = np.arctan2(T34[1, 0], T34[0, 0])
                 solutions.append((q1, q2, q3, q4, q5, q6))
     if not solutions:

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from workbench.robot.ik import nearest_within_limits, solve_ik
+from workbench.robot.ik import nearest_within_limits, rigid_inverse, solve_ik
 
 ASSETS = Path(__file__).resolve().parents[2] / "assets" / "ur3"
 URDF_PATH = ASSETS / "ur3.urdf"
@@ -134,8 +134,8 @@ class UR3:
     def ik(self, oMf: np.ndarray, frame: str = TOOL0) -> np.ndarray:
         """All closed-form solutions (k, 6), k <= 8, wrapped to (-pi, pi], placing `frame` at
         the world pose oMf. `frame` must be fixed to tool0 (tool0, camera, tcp, gripper)."""
-        oMtool0 = np.asarray(oMf, dtype=float) @ np.linalg.inv(self.fixed_transform(TOOL0, frame))
-        base_M_tool0 = np.linalg.inv(self.base) @ oMtool0
+        oMtool0 = np.asarray(oMf, dtype=float) @ rigid_inverse(self.fixed_transform(TOOL0, frame))
+        base_M_tool0 = rigid_inverse(self.base) @ oMtool0
         return solve_ik(base_M_tool0)
 
     def ik_within_limits(

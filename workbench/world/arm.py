@@ -15,10 +15,12 @@ from collections.abc import Iterable
 import numpy as np
 import pinocchio as pin
 
+from workbench.robot.ik import rigid_inverse
 from workbench.robot.ur3 import SRDF_PATH, UR3, URDF_PATH, pose_from_xyz_rpy
 from workbench.scene.model import Scene
 from workbench.world.shapes import Obstacle, octree_obstacle, scene_obstacles
 
+_KNOWN_VALID_CAPACITY = 4096
 DEFAULT_RESOLUTION = 0.05  # rad, largest joint change between two state checks on an edge
 
 # Links that never move: their contact with static obstacles does not depend on q, and the
@@ -54,6 +56,11 @@ class ArmWorld:
         self.obstacles = list(obstacles)
         self.state_checks = 0
         self.motion_checks = 0
+        self._lower = robot.lower.copy()
+        self._upper = robot.upper.copy()
+        # States known to be valid, by their bytes: an edge's start is usually a tree node or
+        # the previous sample of a path, checked already. Validity never changes in a world.
+        self._known_valid: dict[bytes, None] = {}
         self._build()
 
     @classmethod
@@ -96,7 +103,7 @@ class ArmWorld:
         link_of = {i: model.frames[gm.geometryObjects[i].parentFrame].name for i in arm_ids}
         # Fixed links (camera, gripper) belong to the body of the joint that carries them.
         body_of = {i: gm.geometryObjects[i].parentJoint for i in arm_ids}
-        baseMworld = np.linalg.inv(self.robot.base)
+        baseMworld = rigid_inverse(self.robot.base)
         obstacle_ids = []
         for ob in self.obstacles:
             placement = pin.SE3(baseMworld @ ob.oMobj)
@@ -135,11 +142,22 @@ class ArmWorld:
         """True when q (6,) is within the joint limits and collision-free."""
         self.state_checks += 1
         q = np.asarray(q, dtype=float)
-        if not self.robot.within_limits(q):
+        if not ((q >= self._lower).all() and (q <= self._upper).all()):
             return False
-        return not pin.computeCollisions(
+        free = not pin.computeCollisions(
             self.robot.model, self.robot.data, self._broadphase, q, True
         )
+        if free:
+            self._remember(q)
+        return free
+
+    def _remember(self, q: np.ndarray) -> None:
+        if len(self._known_valid) >= _KNOWN_VALID_CAPACITY:
+            self._known_valid.pop(next(iter(self._known_valid)))  # oldest first
+        self._known_valid[q.tobytes()] = None
+
+    def _is_known_valid(self, q: np.ndarray) -> bool:
+        return q.tobytes() in self._known_valid
 
     def is_state_valid_all_pairs(self, q: np.ndarray) -> bool:
         """`is_state_valid` without the broad phase: every collision pair is tested. Slower; an
@@ -163,7 +181,9 @@ class ArmWorld:
         q0 = np.asarray(q0, dtype=float)
         q1 = np.asarray(q1, dtype=float)
         n = self.motion_steps(q0, q1)
-        if not self.is_state_valid(q1) or not self.is_state_valid(q0):
+        if not self.is_state_valid(q1):
+            return False
+        if not self._is_known_valid(q0) and not self.is_state_valid(q0):
             return False
         delta = q1 - q0
         for k in _bisection_order(n):
