@@ -154,7 +154,15 @@ def plot_velocities(fig, r: SimResult) -> None:
     ax.legend()
 
 
-def run(runs: int = 20, seed: int = 0, out_dir: str | Path = "out/bench-servo") -> int:
+def run(args: Any) -> int:
+    """Entry point for `workbench bench servo` (an argparse Namespace with runs, seed, out)."""
+    runs = 20 if getattr(args, "runs", None) is None else int(args.runs)
+    seed = 0 if getattr(args, "seed", None) is None else int(args.seed)
+    out = getattr(args, "out", None) or "out/bench-servo"
+    return run_benchmark(runs, seed, out)
+
+
+def run_benchmark(runs: int = 20, seed: int = 0, out_dir: str | Path = "out/bench-servo") -> int:
     """Run the servo benchmark; write results.{json,csv,md} and plots. Returns an exit code
     (0 when the paper case meets section 6: centred, at depth, no overshoot, centring first)."""
     from workbench.bench.common import BenchmarkOutput, progress
