@@ -1,0 +1,1 @@
+"""Benchmarks (`workbench bench NAME`): each module `workbench.bench.<name>` has `run(args)`."""

@@ -1,0 +1,75 @@
+"""`workbench bench {table1,planning,harvest,servo,peers}`: the benchmarks (benchmarks.md).
+
+Each subcommand dispatches to `workbench.bench.<name>.run(args)`; a benchmark whose module is
+not written yet exits 2 with a message.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+BENCHMARKS = {
+    "table1": "the paper's Table 1: all planners in 2-D and 3-D point spaces",
+    "planning": "the UR3 in seeded orchard scenes: our planners, planning and smoothing",
+    "harvest": "the paper's Table 2 protocol: picking trials per method",
+    "servo": "the paper's Fig. 11/12 servo simulation and sweeps",
+    "peers": "the planning scenes through OMPL's planners",
+}
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser("bench", help="run a benchmark; writes results.json/csv/md + PNGs")
+    sub = p.add_subparsers(dest="benchmark", required=True, metavar="NAME")
+    for name, text in BENCHMARKS.items():
+        q = sub.add_parser(name, help=text, description=text)
+        q.add_argument("--runs", type=int, default=None, help="runs (per case); default per bench")
+        q.add_argument("--seed", type=int, default=0, help="first seed (run r uses seed + r)")
+        q.add_argument("--out", default=None, help=f"output directory (default out/bench-{name})")
+        q.add_argument(
+            "--param",
+            action="append",
+            default=[],
+            metavar="KEY=VALUE",
+            help="planner option (repeatable)",
+        )
+        if name == "table1":
+            q.add_argument(
+                "--env",
+                action="append",
+                default=None,
+                metavar="FILE",
+                help="a vsirrt-points/1 environment (repeatable; default: the two shipped ones)",
+            )
+            q.add_argument("--step", type=float, default=None, help="steering step, mm (5)")
+            q.add_argument(
+                "--resolution", type=float, default=None, help="edge-check resolution, mm (0.5)"
+            )
+            q.add_argument(
+                "--budget-samples",
+                type=int,
+                default=None,
+                help="sample budget of the `budget` mode (2000)",
+            )
+        q.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    name = args.benchmark
+    if args.runs is not None and args.runs < 1:
+        print(f"workbench bench {name}: --runs {args.runs}: must be >= 1", file=sys.stderr)
+        return 2
+    module_name = f"workbench.bench.{name}"
+    try:
+        module = importlib.import_module(module_name)
+    except ModuleNotFoundError as exc:
+        if exc.name != module_name:
+            raise
+        print(
+            f"workbench bench {name}: this benchmark is not available yet "
+            f"(no module {module_name})",
+            file=sys.stderr,
+        )
+        return 2
+    return int(module.run(args))
