@@ -52,7 +52,7 @@ def test_rrt_star_costs_are_consistent_with_parents():
     assert res.stats.rewires > 0
     length = float(np.linalg.norm(np.diff(res.path, axis=0), axis=1).sum())
     assert res.stats.path_cost == pytest.approx(length)
-    nodes, parents = res.tree.nodes, res.tree.parents
+    parents = res.tree.parents
     assert np.all(parents[1:] >= 0) and parents[0] == -1  # one tree
 
 

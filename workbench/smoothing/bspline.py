@@ -59,7 +59,9 @@ def densify_polyline(path: np.ndarray, resolution: float) -> np.ndarray:
     for a, b in zip(path[:-1], path[1:], strict=True):
         n = max(1, math.ceil(float(np.linalg.norm(b - a)) / resolution))
         t = (np.arange(1, n + 1) / n)[:, None]
-        rows.append(a + t * (b - a))
+        seg = a + t * (b - a)
+        seg[-1] = b  # exact vertex (a + (b - a) can round away from b)
+        rows.append(seg)
     return np.vstack(rows)
 
 

@@ -125,7 +125,7 @@ def time_parameterise(path: np.ndarray, options: TimingOptions | None = None) ->
         UR3_VELOCITY_LIMITS if o.velocity_limits is None else o.velocity_limits, dtype=np.float64
     )
     if vmax.size == 1:
-        vmax = np.full(d, float(vmax))
+        vmax = np.full(d, float(vmax.reshape(-1)[0]))
     if vmax.size != d:
         raise ValueError(f"velocity_limits: {vmax.size} values for a {d}-D path")
     f = o.speed_factor
@@ -146,7 +146,7 @@ def time_parameterise(path: np.ndarray, options: TimingOptions | None = None) ->
     length = np.linalg.norm(delta, axis=1)
     unit = np.divide(delta, length[:, None], out=np.zeros_like(delta), where=length[:, None] > 0)
     absu = np.abs(unit)
-    with np.errstate(divide="ignore"):
+    with np.errstate(divide="ignore", over="ignore"):
         # path speed / acceleration caps: |u_j| v <= f vmax_j, |u_j| a <= f^2 amax
         v_cap = f * np.min(np.where(absu > 0, vmax / absu, np.inf), axis=1)
         a_cap = f * f * np.min(np.where(absu > 0, o.acceleration_limit / absu, np.inf), axis=1)

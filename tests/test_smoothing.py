@@ -1,0 +1,208 @@
+"""Greedy shortcut, B-spline smoothing (validation, repair, fall-back) and timing."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+from planning_checks import assert_path_valid
+
+from workbench.smoothing import (
+    SmoothingOptions,
+    TimingOptions,
+    bspline_curve,
+    euclidean_length,
+    greedy_shortcut,
+    joint_path_cost,
+    smooth_bspline,
+    smooth_path,
+    time_parameterise,
+)
+from workbench.world.points import PointWorld
+
+SETTINGS = settings(max_examples=40, derandomize=True, deadline=None)
+
+
+class FreeSpace:
+    resolution = 0.05
+
+    def is_state_valid(self, x):
+        return True
+
+    def is_motion_valid(self, a, b):
+        return True
+
+
+def test_shortcut_on_a_hand_made_path():
+    # a wall x in [4, 6], y in [0, 9]
+    w = PointWorld([0, 0], [12, 12], box_mins=[[4, 0]], box_maxs=[[6, 9]], resolution=0.05)
+    path = np.array([[0, 0], [0, 5], [2, 10], [5, 10], [8, 10], [10, 5], [10, 0]], float)
+    out = greedy_shortcut(path, w.is_motion_valid)
+    # from X0: edges to (0,5) and (2,10) are free; to (5,10) (y = 2x) crosses x in [4, 4.5] at
+    # y in [8, 9]: collides, keep (2,10). From (2,10): (8,10) free at y = 10; (10,5) crosses
+    # x = 4 at y = 8.75: collides, keep (8,10). From (8,10): (10,0) stays at x >= 8: free.
+    np.testing.assert_array_equal(out, [[0, 0], [2, 10], [8, 10], [10, 0]])
+
+
+def test_shortcut_keeps_two_point_paths():
+    path = np.array([[0.0, 0.0], [1.0, 1.0]])
+    np.testing.assert_array_equal(greedy_shortcut(path, lambda a, b: True), path)
+
+
+def test_shortcut_in_free_space_is_the_straight_line():
+    path = np.array([[0, 0], [1, 2], [3, 1], [4, 4]], float)
+    np.testing.assert_array_equal(greedy_shortcut(path, lambda a, b: True), path[[0, 3]])
+
+
+paths = st.integers(2, 9).flatmap(
+    lambda n: arrays(np.float64, (n, 3), elements=st.floats(-3, 3, allow_nan=False))
+)
+
+
+@SETTINGS
+@given(paths, st.integers(0, 2**31))
+def test_shortcut_never_raises_cost(path, seed):
+    rng = np.random.default_rng(seed)
+    blocked = {(i, j) for i in range(len(path)) for j in range(len(path)) if rng.random() < 0.5}
+    index = {p.tobytes(): i for i, p in enumerate(path)}
+
+    def valid(a, b):  # an arbitrary (seeded) set of colliding shortcuts
+        return (index[a.tobytes()], index[b.tobytes()]) not in blocked
+
+    out = greedy_shortcut(path, valid)
+    assert joint_path_cost(out) <= joint_path_cost(path) + 1e-9
+    assert euclidean_length(out) <= euclidean_length(path) + 1e-9
+    np.testing.assert_array_equal(out[[0, -1]], path[[0, -1]])
+
+
+@SETTINGS
+@given(paths)
+def test_bspline_cost_is_at_most_the_control_polygon(control):
+    # per joint the total variation of a B-spline is at most its control polygon's (variation
+    # diminishing), so the joint-path cost cannot rise; neither can the Euclidean length
+    res = smooth_bspline(control, FreeSpace(), resolution=0.05)
+    assert joint_path_cost(res.path) <= joint_path_cost(control) + 1e-9
+    assert euclidean_length(res.path) <= euclidean_length(control) + 1e-9
+
+
+@SETTINGS
+@given(paths)
+def test_bspline_passes_through_both_ends(control):
+    res = smooth_bspline(control, FreeSpace(), resolution=0.05)
+    np.testing.assert_array_equal(res.path[0], control[0])
+    np.testing.assert_array_equal(res.path[-1], control[-1])
+    gaps = np.linalg.norm(np.diff(res.path, axis=0), axis=1)
+    assert gaps.max() <= 0.05 + 1e-12
+
+
+def test_bspline_curve_endpoints_exact():
+    ctrl = np.array([[0, 0], [1, 3], [4, 3], [5, 0], [7, 1]], float)
+    c = bspline_curve(ctrl)
+    np.testing.assert_allclose(c(0.0), ctrl[0], atol=1e-14)
+    np.testing.assert_allclose(c(1.0), ctrl[-1], atol=1e-14)
+    assert c.k == 3
+
+
+def test_bspline_repair_pulls_the_curve_back_to_a_free_corner():
+    # polyline around the corner of a box [0, 9.8] x [0.2, 10]: the polyline is free, the
+    # plain curve cuts the corner into the box; inserted control points must fix it
+    w = PointWorld([-1, -1], [11, 11], box_mins=[[0, 0.2]], box_maxs=[[9.8, 10]], resolution=0.02)
+    poly = np.array([[0, 0], [10, 0], [10, 10]], float)
+    plain = smooth_bspline(poly, w, resolution=0.02, max_repairs=0)
+    assert plain.fell_back
+    res = smooth_bspline(poly, w, resolution=0.02, max_repairs=10)
+    assert not res.fell_back and res.repairs > 0
+    assert_path_valid(res.path, w)
+    assert euclidean_length(res.path) <= euclidean_length(poly) + 1e-9
+
+
+def test_bspline_fall_back_returns_the_polyline():
+    w = PointWorld([-1, -1], [11, 11], box_mins=[[0, 0.2]], box_maxs=[[9.8, 10]], resolution=0.02)
+    poly = np.array([[0, 0], [10, 0], [10, 10]], float)
+    res = smooth_bspline(poly, w, resolution=0.5, max_repairs=0)
+    assert res.fell_back
+    # the densified polyline: every point on one of the two legs
+    on_leg = (np.abs(res.path[:, 1]) < 1e-12) | (np.abs(res.path[:, 0] - 10) < 1e-12)
+    assert np.all(on_leg)
+    np.testing.assert_array_equal(res.path[[0, -1]], poly[[0, -1]])
+
+
+def test_smooth_path_on_a_planned_path_is_valid_and_shorter():
+    from workbench.planners import make_planner
+
+    w = PointWorld(
+        [0, 0], [100, 100], disc_centers=[[50, 50], [30, 65]], disc_radii=[18, 9], resolution=0.5
+    )
+    s, g = np.array([5.0, 5.0]), np.array([95.0, 95.0])
+    res = make_planner("rrt", step=5.0).plan(w.space, w, s, g, np.random.default_rng(0))
+    out = smooth_path(res.path, w)
+    raw, short, smooth = out.costs("euclidean")
+    assert smooth <= short <= raw
+    assert_path_valid(out.smoothed_path, w)
+    assert out.motion_checks > 0
+
+
+def test_smoothing_options_validate():
+    with pytest.raises(ValueError, match="option max_repairs=-1"):
+        SmoothingOptions(max_repairs=-1)
+
+
+def test_resolution_is_required():
+    class NoRes(FreeSpace):
+        resolution = None
+
+    with pytest.raises(ValueError, match="resolution"):
+        smooth_path(np.zeros((2, 2)), NoRes())
+
+
+# -- timing ---------------------------------------------------------------------------------
+
+
+def test_triangular_profile_hand_computed():
+    # 1 rad on joint 0, vmax = pi, a = 3: sqrt(a L) = 1.73 < pi, so triangular, T = 2 sqrt(L/a)
+    tr = time_parameterise(
+        np.array([[0.0, 0.0], [1.0, 0.0]]), TimingOptions(velocity_limits=(math.pi, math.pi))
+    )
+    assert tr.duration == pytest.approx(2 * math.sqrt(1 / 3))
+    assert tr.max_joint_speed == pytest.approx(math.sqrt(3.0))
+
+
+def test_trapezoidal_profile_hand_computed():
+    # 4 rad: accelerate to pi in pi/3 s over pi^2/6 rad, cruise, decelerate alike
+    tr = time_parameterise(np.array([[0.0], [4.0]]), TimingOptions(velocity_limits=(math.pi,)))
+    d_acc = math.pi**2 / 6
+    expected = 2 * math.pi / 3 + (4 - 2 * d_acc) / math.pi
+    assert tr.duration == pytest.approx(expected)
+    assert tr.max_joint_speed == pytest.approx(math.pi)
+    np.testing.assert_allclose(tr.position_at(tr.duration / 2), [2.0])
+
+
+def test_speed_factor_scales_time_exactly():
+    path = np.array([[0, 0, 0, 0, 0, 0], [1, 0.5, -0.3, 2, 0, 1], [1.5, 1, 0, 2, 1, 1]], float)
+    t1 = time_parameterise(path)
+    t2 = time_parameterise(path, TimingOptions(speed_factor=0.5))
+    assert t2.duration == pytest.approx(2 * t1.duration)
+    assert t2.max_joint_speed == pytest.approx(0.5 * t1.max_joint_speed)
+
+
+@SETTINGS
+@given(arrays(np.float64, (6, 6), elements=st.floats(-3, 3, allow_nan=False)), st.floats(0.1, 1.0))
+def test_joint_speeds_stay_within_limits(path, f):
+    limits = np.array([math.pi] * 3 + [2 * math.pi] * 3)
+    tr = time_parameterise(path, TimingOptions(speed_factor=f))
+    assert tr.max_joint_speed <= f * limits.max() + 1e-9
+    delta = np.abs(np.diff(path, axis=0))
+    length = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    moving = length > 0
+    per_joint = tr.v_peak[moving, None] * delta[moving] / length[moving, None]
+    assert np.all(per_joint <= f * limits + 1e-9)
+    assert tr.cost == pytest.approx(joint_path_cost(path))
+
+
+def test_timing_options_validate():
+    with pytest.raises(ValueError, match="option speed_factor=1.5"):
+        TimingOptions(speed_factor=1.5)
