@@ -114,10 +114,6 @@ def test_benchmark_output_is_reusable(tmp_path):
 
 
 def test_cli_missing_benchmark_module_exits_2(capsys):
-    from workbench.cli import main
-
-    assert main(["bench", "harvest", "--runs", "1"]) in (0, 1, 2)
-    # harvest may exist by now (another engineer's); a name that never will:
     from workbench.cli import bench_cmd
 
     class Args:
