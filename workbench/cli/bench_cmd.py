@@ -52,6 +52,33 @@ def add_parser(subparsers) -> None:
                 default=None,
                 help="sample budget of the `budget` mode (2000)",
             )
+        if name == "peers":  # the peers engineer's options (workbench.bench.peers)
+            q.add_argument(
+                "--mode",
+                choices=("first", "budget"),
+                default="first",
+                help="OMPL's asymptotically optimal planners: first solution or budget",
+            )
+            q.add_argument(
+                "--budget",
+                type=float,
+                default=None,
+                metavar="S",
+                help="refinement budget of the budget mode, seconds (1.0)",
+            )
+            q.add_argument(
+                "--time-limit",
+                type=float,
+                default=None,
+                metavar="S",
+                help="cap on every OMPL search, seconds (10)",
+            )
+            q.add_argument(
+                "--simplifier",
+                choices=("simplify-max", "reduce-bspline", "none"),
+                default="simplify-max",
+                help="OMPL PathSimplifier routine",
+            )
         q.set_defaults(run=run)
 
 
