@@ -155,8 +155,11 @@ class Session:
                     position=scene.target.center,
                     depth_test=False,
                 )
-                self.gizmo.on_update(lambda _e: self._gizmo_moved(final=False))
-                self.gizmo.on_drag_end(lambda _e: self._gizmo_moved(final=True))
+                # One callback for the drag's lifecycle: every move updates the ghost and
+                # may replan; the release ("end") always gets a final plan.
+                self.gizmo.on_update(
+                    lambda e: self._gizmo_moved(final=getattr(e, "phase", "end") == "end")
+                )
                 c.set_start_configuration(np.asarray(scene.robot.start, float))
                 step = c.sliders["step"]
                 step.min, step.max, step.step, step.value = 0.02, 1.0, 0.01, 0.2
