@@ -68,10 +68,13 @@ def parse_scene_bytes(name: str, content: bytes) -> Scene | PointScene:
         text = content.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise ValueError(f"{name}: not a UTF-8 text file ({exc.reason})") from None
-    doc = parse_text(text, source=name, yaml=name.endswith((".yaml", ".yml")))
-    if isinstance(doc, dict) and doc.get("format") == "vsirrt-points/1":
-        return validate_point_scene(point_scene_from_dict(doc))
-    return validate_scene(scene_from_dict(doc))
+    try:
+        doc = parse_text(text, source=name, yaml=name.endswith((".yaml", ".yml")))
+        if isinstance(doc, dict) and doc.get("format") == "vsirrt-points/1":
+            return validate_point_scene(point_scene_from_dict(doc))
+        return validate_scene(scene_from_dict(doc))
+    except ValueError as exc:
+        raise ValueError(f"{name}: {exc}") from exc
 
 
 class Session:
@@ -187,7 +190,7 @@ class Session:
         try:
             scene = parse_scene_bytes(name, content)
         except ValueError as exc:
-            self.controls.show_message(f"could not load {name}: {exc}")
+            self.controls.show_message(f"could not load {exc}")
             return False
         self.jobs.cancel()
         self.jobs.wait_idle(10.0)
