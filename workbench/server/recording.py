@@ -1,0 +1,180 @@
+"""Replays (.viser files) of a planning and servo run, for teaching: they play in viser's
+single-file client without a server (`viser/client/build/index.html?playbackPath=FILE.viser`).
+
+viser's serializer records the server-wide scene, while workbench tabs draw into their own
+client scope; so a recording draws the run again on a private loopback server of its own with
+the same `SceneView`, spacing the updates with `insert_sleep` (the tree grows, the paths appear,
+the arm follows the smoothed path, then servos).
+"""
+
+from __future__ import annotations
+
+import logging
+import socket
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from workbench.scene.model import PointScene, Scene
+from workbench.server import backend
+from workbench.server.scene_view import RAW_PATH, SHORTCUT_PATH, SMOOTHED_PATH, SceneView
+
+log = logging.getLogger(__name__)
+
+FRAME_S = 1 / 30
+
+
+@dataclass(frozen=True)
+class Recording:
+    """What was recorded: the run's status, the servo's status (None if not servoed), the
+    file's size in bytes."""
+
+    status: str
+    servo_status: str | None
+    nbytes: int
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def record_bytes(
+    scene: Scene | PointScene,
+    *,
+    planner: str = "irrt",
+    seed: int = 1,
+    world: str = "true",
+    params: dict[str, Any] | None = None,
+    servo: bool = True,
+) -> tuple[bytes, Recording]:
+    """Plan (and servo, for arm scenes) while recording; the .viser bytes and a summary."""
+    import viser
+
+    params = dict(params or {})
+    backend.validate_params(planner, {k: v for k, v in params.items() if k != "orientation"})
+    server = viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False)
+    try:
+        view = SceneView(server)
+        view.show_scene(scene)
+        ser = server.get_scene_serializer()
+        ser.insert_sleep(1.0)
+
+        def progress(p) -> bool:
+            view.add_tree_nodes(
+                p.new_nodes, p.new_parents, p.new_tree_ids, p.new_collided, force=True
+            )
+            ser.insert_sleep(0.1)
+            return True
+
+        out = backend.run_plan(
+            scene,
+            planner=planner,
+            seed=seed,
+            world=world,
+            params=params,
+            callback=progress,
+            callback_every=100,
+        )
+        if out.tree is not None:
+            drawn = len(view._tree_pos)
+            t = out.tree
+            if drawn <= len(t.nodes):
+                col = view.tree.collided_count if view.tree is not None else 0
+                view.add_tree_nodes(
+                    t.nodes[drawn:],
+                    t.parents[drawn:],
+                    t.tree_ids[drawn:],
+                    t.collided[col:],
+                    force=True,
+                )
+        if out.goal is not None:
+            view.draw_ellipsoid(out.start, out.goal, float(params.get("gamma", 0.5)))
+        if out.shell is not None:
+            view.draw_endpoint(out.oMcam_end, *out.shell)
+        ser.insert_sleep(0.5)
+        for key, path, color in (
+            ("raw", out.path, RAW_PATH),
+            ("shortcut", out.shortcut_path, SHORTCUT_PATH),
+            ("smoothed", out.smoothed_path, SMOOTHED_PATH),
+        ):
+            view.draw_path(key, path, color)
+            ser.insert_sleep(0.7)
+        servo_status = None
+        if out.success and isinstance(scene, Scene):
+            for q in out.smoothed_path:
+                view.set_robot(q)
+                ser.insert_sleep(FRAME_S)
+            if servo:
+                servo_status = _record_servo(view, ser, scene, out, seed)
+        ser.insert_sleep(2.0)
+        data = ser.serialize()
+    finally:
+        server.stop()
+    return data, Recording(out.status, servo_status, len(data))
+
+
+def _record_servo(view: SceneView, ser, scene: Scene, out, seed: int) -> str:
+    from workbench.servo.loop import servo
+    from workbench.world import ArmWorld
+
+    world = ArmWorld.from_scene(scene, include_target=False)
+    assert view.robot is not None
+    res = servo(
+        view.robot.copy(),
+        scene,
+        np.asarray(out.goal, float),
+        is_valid=world.is_state_valid,
+        rng=np.random.default_rng(seed),
+    )
+    qs = np.asarray(res.history.q, float)
+    t = np.asarray(res.history.t, float)
+    for k, q in enumerate(qs):
+        view.set_robot(q)
+        ser.insert_sleep(float(t[k + 1] - t[k]) if k + 1 < len(t) else FRAME_S)
+    from workbench.server.scene_view import _polyline
+
+    view.scene.add_line_segments(
+        "/plan/camera_trail",
+        _polyline(view.camera_positions(qs)),
+        np.array((255, 60, 0), np.uint8),
+        thickness=3,
+        thickness_units="screen",
+    )
+    return res.status.value
+
+
+def record_file(scene: Scene | PointScene, path: str | Path, **kw: Any) -> Recording:
+    data, summary = record_bytes(scene, **kw)
+    Path(path).write_bytes(data)
+    return summary
+
+
+def start(session):
+    """The `Record` button: record the session's scene with its current options and send the
+    .viser file to the browser as a download."""
+    scene = session.scene
+    planner, seed, world, params = session.current_request()
+
+    def work(token) -> None:
+        session.controls.set_status("recording", "planning and servoing into a .viser replay")
+        try:
+            data, rec = record_bytes(scene, planner=planner, seed=seed, world=world, params=params)
+        except ValueError as exc:
+            session.controls.show_message(f"not recorded: {exc}")
+            session.controls.set_status("invalid_input")
+            return
+        if token.cancelled:
+            return
+        name = f"{scene.name or 'run'}.viser"
+        session.client.send_file_download(name, data)
+        session.controls.show_message(
+            f"{name} ({rec.nbytes / 1e6:.1f} MB) sent; open it with viser's client: "
+            "index.html?playbackPath=" + name
+        )
+        session.controls.set_status(rec.status)
+
+    return session.jobs.submit(work, label="record")
