@@ -129,14 +129,24 @@ def run_ompl(case, planner: str, options) -> dict[str, Any]:
     return record
 
 
-def summarise(name: str, mode: str | None, records: Sequence[dict[str, Any]]) -> dict[str, Any]:
+def summarise(
+    name: str, mode: str | None, records: Sequence[dict[str, Any]], direct: Sequence[bool]
+) -> dict[str, Any]:
+    """The planning row, plus medians over the problems whose straight start -> X_end motion
+    collides (`direct` False): those where a planner has to search."""
     from workbench.bench.common import summarise as stats
     from workbench.bench.planning import summarise_runs
 
     row = summarise_runs(name, records)
     ok = [r for r in records if r["success"]]
+    searched = [r for r, d in zip(records, direct, strict=True) if not d]
+    searched_ok = [r for r in searched if r["success"]]
     row["mode"] = mode
     row["tree_nodes_median"] = stats(r["tree_nodes"] for r in ok)["median"]
+    row["searched_runs"] = len(searched)
+    row["searched_success_rate"] = len(searched_ok) / len(searched) if searched else None
+    row["searched_plan_time_median_s"] = stats(r["plan_time_s"] for r in searched_ok)["median"]
+    row["searched_total_time_median_s"] = stats(r["total_time_s"] for r in searched_ok)["median"]
     row["ratio_to_best_ompl"] = None
     return {"planner": row.pop("planner"), "mode": row.pop("mode"), **row}
 
@@ -176,6 +186,7 @@ def benchmark(
     names = [*ours, *(ompl_name(p) for p in ompl_planners)]
     records: dict[str, list[dict[str, Any]]] = {n: [] for n in names}
     cases = orchard_problems(runs, seed)
+    direct = [direct_motion_valid(c.problem) for c in cases]
     for case in progress(cases, "peers"):
         for planner in ours:
             records[planner].append(run_ours(case, planner))
@@ -184,12 +195,21 @@ def benchmark(
     rows = []
     for planner in ours:
         mode = "first" if planner in OURS_ASYMPTOTICALLY_OPTIMAL else None
-        rows.append(summarise(planner, mode, records[planner]))
+        rows.append(summarise(planner, mode, records[planner], direct))
     for planner in ompl_planners:
         mode = options.mode if planner in ASYMPTOTICALLY_OPTIMAL else None
-        rows.append(summarise(ompl_name(planner), mode, records[ompl_name(planner)]))
+        rows.append(summarise(ompl_name(planner), mode, records[ompl_name(planner)], direct))
     add_ratios(rows)
-    return rows, records
+    return rows, records, direct
+
+
+def direct_motion_valid(problem) -> bool:
+    """Is the straight start -> X_end motion valid? (Outside any timing; counters reset.)"""
+    if not problem.endpoint.success:
+        return False
+    ok = bool(problem.world.is_motion_valid(problem.start, problem.goal))
+    problem.world.reset_counters()
+    return ok
 
 
 def _for_display(row: dict[str, Any]) -> dict[str, Any]:
@@ -217,6 +237,19 @@ def _notes(rows: list[dict[str, Any]], best: dict[str, Any] | None, params: dict
         "Times are medians over the successful runs; samples are not exposed by OMPL's RRT and "
         "RRTConnect (-). BIT*'s samples are batches x samples per batch.",
     ]
+    n_direct, n_runs = params["direct_motion_valid"], params["runs"]
+    lines.append(
+        f"The straight start -> X_end motion is collision-free in {n_direct} of {n_runs} "
+        f"problems; on the other {n_runs - n_direct}"
+        " (where a planner has to search) the total-time medians are: "
+        + "; ".join(
+            f"{r['planner']} {1e3 * r['searched_total_time_median_s']:.1f} ms "
+            f"({r['searched_success_rate']:.0%})"
+            for r in rows
+            if r.get("searched_total_time_median_s") is not None
+        )
+        + "."
+    )
     if best is not None:
         lines.append("")
         lines.append(
@@ -266,7 +299,8 @@ def run(args: argparse.Namespace) -> int:
         "resolution_rad": DEFAULT_RESOLUTION,
         "ours": list(OURS),
     }
-    rows, records = benchmark(runs, seed, options)
+    rows, records, direct = benchmark(runs, seed, options)
+    params["direct_motion_valid"] = int(sum(direct))
     best = add_ratios(rows)
     output = BenchmarkOutput("peers", out_dir, params)
     names = [r["planner"] for r in rows]

@@ -8,8 +8,6 @@ not import ompl; `ompl_available()` says whether it can be.
 
 from __future__ import annotations
 
-import importlib.util
-
 INSTALL_HINT = "install the peers extra: pip install .[peers]"
 
 
@@ -19,7 +17,7 @@ def ompl_available() -> bool:
         import ompl.base  # noqa: F401, PLC0415
     except ImportError:
         return False
-    return importlib.util.find_spec("ompl") is not None
+    return True
 
 
 __all__ = ["INSTALL_HINT", "ompl_available"]
