@@ -164,7 +164,7 @@ def make_world(
     true_world = ArmWorld.from_scene(scene, robot, resolution=resolution)
     if kind == "true":
         return true_world
-    from workbench.perception import perceive_points  # noqa: PLC0415 (perception is optional)
+    from workbench.perceive import perceive_points
 
     points = perceive_points(scene, robot, np.asarray(scene.robot.start, dtype=float), rng)
     return true_world.with_octree(points, voxel=voxel)

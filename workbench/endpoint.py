@@ -194,11 +194,16 @@ def choose_endpoint(
     q_start: np.ndarray,
     rng: np.random.Generator,
     options: EndpointOptions | None = None,
+    *,
+    accept=None,
 ) -> Endpoint:
     """Sample camera poses in the shell around the target until one has a collision-free IK
     solution within the joint limits; return the solution nearest `q_start`.
 
     is_state_valid: callable q (6,) -> bool, the world the planner will use.
+    accept: optional callable q (6,) -> bool, a further test of a candidate (the picking run
+    asks that the straight approach from X_end to the fruit be free); rejections count as
+    `rejected_in_collision`.
     """
     options = options or EndpointOptions()
     center = np.asarray(scene.target.center, dtype=float)
@@ -215,7 +220,7 @@ def choose_endpoint(
         solutions = robot.ik_within_limits(oMcam, q_ref=q_start, frame=CAMERA)
         ik_solutions += len(solutions)
         for q in solutions:  # nearest the start first
-            if is_state_valid(q):
+            if is_state_valid(q) and (accept is None or accept(q)):
                 return Endpoint(
                     status=EndpointStatus.SUCCESS,
                     q=q,

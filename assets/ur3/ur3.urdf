@@ -51,12 +51,12 @@
   </link>
   <link name="gripper_link">
     <inertial><mass value="0.3"/><origin xyz="0 0 0"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>
-    <visual name="gripper_link_0"><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><box size="0.12 0.04 0.006"/></geometry><material name="gripper_link_mat"><color rgba="0.2 0.2 0.2 1"/></material></visual>
-    <collision name="gripper_link_0"><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><box size="0.12 0.04 0.006"/></geometry></collision>
-    <visual name="gripper_link_1"><origin xyz="0.052 0 0.061" rpy="0 0 0"/><geometry><box size="0.008 0.02 0.11"/></geometry><material name="gripper_link_mat"><color rgba="0.2 0.2 0.2 1"/></material></visual>
-    <collision name="gripper_link_1"><origin xyz="0.052 0 0.061" rpy="0 0 0"/><geometry><box size="0.008 0.02 0.11"/></geometry></collision>
-    <visual name="gripper_link_2"><origin xyz="-0.052 0 0.061" rpy="0 0 0"/><geometry><box size="0.008 0.02 0.11"/></geometry><material name="gripper_link_mat"><color rgba="0.2 0.2 0.2 1"/></material></visual>
-    <collision name="gripper_link_2"><origin xyz="-0.052 0 0.061" rpy="0 0 0"/><geometry><box size="0.008 0.02 0.11"/></geometry></collision>
+    <visual name="gripper_link_0"><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><box size="0.14 0.04 0.006"/></geometry><material name="gripper_link_mat"><color rgba="0.2 0.2 0.2 1"/></material></visual>
+    <collision name="gripper_link_0"><origin xyz="0 0 0.003" rpy="0 0 0"/><geometry><box size="0.14 0.04 0.006"/></geometry></collision>
+    <visual name="gripper_link_1"><origin xyz="0.062 0 0.061" rpy="0 0 0"/><geometry><box size="0.008 0.02 0.11"/></geometry><material name="gripper_link_mat"><color rgba="0.2 0.2 0.2 1"/></material></visual>
+    <collision name="gripper_link_1"><origin xyz="0.062 0 0.061" rpy="0 0 0"/><geometry><box size="0.008 0.02 0.11"/></geometry></collision>
+    <visual name="gripper_link_2"><origin xyz="-0.062 0 0.061" rpy="0 0 0"/><geometry><box size="0.008 0.02 0.11"/></geometry><material name="gripper_link_mat"><color rgba="0.2 0.2 0.2 1"/></material></visual>
+    <collision name="gripper_link_2"><origin xyz="-0.062 0 0.061" rpy="0 0 0"/><geometry><box size="0.008 0.02 0.11"/></geometry></collision>
   </link>
   <link name="camera_link">
     <inertial><mass value="0.072"/><origin xyz="0 0 0"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial>

@@ -47,9 +47,13 @@ class ArmWorld:
         *,
         resolution: float = DEFAULT_RESOLUTION,
         self_collision: bool = True,
+        margin: float = 0.0,
     ) -> None:
         if not resolution > 0.0:
             raise ValueError(f"resolution: must be > 0 rad, got {resolution!r}")
+        if not margin >= 0.0:
+            raise ValueError(f"margin: must be >= 0 m, got {margin!r}")
+        self.margin = float(margin)
         self.robot = robot
         self.resolution = float(resolution)
         self.self_collision = self_collision
@@ -71,10 +75,15 @@ class ArmWorld:
         *,
         resolution: float = DEFAULT_RESOLUTION,
         include_target: bool = True,
+        margin: float = 0.0,
     ) -> ArmWorld:
+        """margin (m): pairs nearer than this count as colliding (coal's security margin),
+        a clearance that absorbs small execution errors."""
         if robot is None:
             robot = UR3(pose_from_xyz_rpy(scene.robot.base_position, scene.robot.base_rpy))
-        return cls(robot, scene_obstacles(scene, include_target), resolution=resolution)
+        return cls(
+            robot, scene_obstacles(scene, include_target), resolution=resolution, margin=margin
+        )
 
     def with_octree(self, points_world: np.ndarray, voxel: float = 0.02) -> ArmWorld:
         """The arm against a perceived octree (plus the static boxes, e.g. the ground, which a
@@ -85,6 +94,7 @@ class ArmWorld:
             [*static, octree_obstacle(points_world, voxel)],
             resolution=self.resolution,
             self_collision=self.self_collision,
+            margin=self.margin,
         )
 
     def copy(self) -> ArmWorld:
@@ -93,6 +103,7 @@ class ArmWorld:
             self.obstacles,
             resolution=self.resolution,
             self_collision=self.self_collision,
+            margin=self.margin,
         )
 
     # -- construction -------------------------------------------------------------------
@@ -128,8 +139,14 @@ class ArmWorld:
         self.geometry_data = gm.createData()
         self.link_of_geometry = link_of
         self._names = [o.name for o in gm.geometryObjects]
-        for request in self.geometry_data.collisionRequests:
+        obstacle_set = set(obstacle_ids)
+        for cp, request in zip(
+            gm.collisionPairs, self.geometry_data.collisionRequests, strict=True
+        ):
             request.num_max_contacts = 1
+            # The margin keeps the arm clear of the world; self-collision pairs keep none.
+            if cp.second in obstacle_set or cp.first in obstacle_set:
+                request.security_margin = self.margin
         # A dynamic AABB tree skips far-apart pairs before the narrow phase: 3x faster than
         # testing every pair on orchard scenes (11 vs 33 us a state); the tests check that it
         # agrees with the all-pairs test.

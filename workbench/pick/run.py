@@ -1,0 +1,435 @@
+"""The whole picking run (paper Fig. 9), judged against the true scene.
+
+perceive at the start -> estimate the fruit centre -> X_end -> plan (IRRT or a baseline) in the
+perceived (default) or true world -> shorten, smooth, time -> execute with the joint error ->
+approach the fruit: by visual servoing on live images (`vs-irrt`), or open loop to the picking
+pose computed from the estimated centre (the baselines, and `irrt` without servo).
+
+The open-loop approach is a straight camera line from X_end to the picking pose (TCP at the
+estimated centre), solved by IK every 5 mm, at `approach_speed`. Every executed configuration
+is judged with the true joint angles against the true scene, the target fruit included: a
+touched target is a collision (the fruit was knocked), not a pick.
+"""
+
+from __future__ import annotations
+
+import enum
+import json
+import time
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from workbench import planners
+from workbench.api import PlanResult, Problem, solve, split_params
+from workbench.endpoint import EndpointOptions, choose_endpoint
+from workbench.perceive import Perception, perceive
+from workbench.perception.cloud import CloudOptions
+from workbench.pick.errors import ErrorModel, ErrorSample, TrueArm
+from workbench.robot.ur3 import CAMERA, TCP, UR3, pose_from_xyz_rpy
+from workbench.scene.model import Scene
+from workbench.servo.loop import LoopOptions, ServoResult, ServoStatus, servo
+from workbench.smoothing import SmoothingOptions, TimingOptions
+from workbench.world.arm import DEFAULT_RESOLUTION, ArmWorld
+
+METHODS = (
+    "vs-irrt",
+    "irrt",
+    "rrt",
+    "rrt-connect",
+    "rrt-star",
+    "rrt-star-connect",
+    "informed-rrt-star",
+)
+APPROACH_STEP_M = 0.005
+
+
+class PickFailure(enum.Enum):
+    PLANNING_FAILED = "planning_failed"
+    COLLISION = "collision"
+    MISSED_FRUIT = "missed_fruit"
+    FRUIT_LOST = "fruit_lost_from_view"
+    SERVO_TIMEOUT = "servo_timeout"
+
+
+@dataclass(frozen=True, kw_only=True)
+class PickOptions:
+    """world: the planner's world ("perceived": octree from the start image; "true").
+    success_tol_m: final TCP error for a successful pick. approach_speed: open-loop approach
+    speed (m/s). servo: the loop's options (d_bar is set to the camera-to-TCP distance)."""
+
+    world: str = "true"
+    margin: float = 0.005
+    endpoint_tries: int = 3
+    success_tol_m: float = 0.01
+    approach_speed: float = 0.05
+    voxel: float = 0.02
+    resolution: float = DEFAULT_RESOLUTION
+    errors: ErrorModel = field(default_factory=ErrorModel)
+    servo: LoopOptions = field(default_factory=LoopOptions)
+
+    def __post_init__(self) -> None:
+        if self.world not in ("perceived", "true"):
+            raise ValueError(f"world: {self.world!r} is not one of 'perceived', 'true'")
+        if not (isinstance(self.endpoint_tries, int) and self.endpoint_tries >= 1):
+            raise ValueError(f"endpoint_tries: {self.endpoint_tries!r} must be an integer >= 1")
+        if not (isinstance(self.margin, int | float) and self.margin >= 0):
+            raise ValueError(f"margin: {self.margin!r} must be a number >= 0 (m)")
+        for name in ("success_tol_m", "approach_speed", "voxel", "resolution"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and np.isfinite(value) and value > 0):
+                raise ValueError(f"{name}: {value!r} must be a finite number > 0")
+
+
+@dataclass(frozen=True, kw_only=True)
+class PickResult:
+    """success; failure (a PickFailure value or None); final_error_m: true TCP to true fruit
+    centre; estimate_error_m: estimated to true fruit centre; trajectory (k, 7): t, q as
+    commanded; plan: the planning run (None if it never started); servo: the loop's result."""
+
+    method: str
+    seed: int
+    success: bool
+    failure: str | None
+    final_error_m: float | None
+    estimate_error_m: float | None
+    collided: bool
+    time_per_pick_s: float
+    planning_time_s: float
+    execution_time_s: float
+    servo_time_s: float
+    trajectory: np.ndarray
+    plan: PlanResult | None
+    servo: ServoResult | None = None
+    perception: Perception | None = field(default=None, repr=False)
+    errors: ErrorSample | None = field(default=None, repr=False)
+
+    @property
+    def status(self) -> str:
+        return "success" if self.success else str(self.failure)
+
+    def to_json(self) -> dict[str, Any]:
+        doc = self.plan.to_json() if self.plan is not None else {"format": "vsirrt-result/1"}
+        doc["method"] = self.method
+        doc["pick"] = {
+            "success": self.success,
+            "failure": self.failure,
+            "final_error_m": self.final_error_m,
+            "estimate_error_m": self.estimate_error_m,
+            "collided": self.collided,
+            "time_per_pick_s": self.time_per_pick_s,
+            "planning_time_s": self.planning_time_s,
+            "execution_time_s": self.execution_time_s,
+            "servo_time_s": self.servo_time_s,
+            "servo_status": None if self.servo is None else self.servo.status.value,
+            "trajectory": np.asarray(self.trajectory).tolist(),
+        }
+        return doc
+
+    def to_json_text(self) -> str:
+        return json.dumps(self.to_json(), indent=1) + "\n"
+
+
+def pick(
+    scene: Scene,
+    method: str = "vs-irrt",
+    seed: int = 1,
+    *,
+    options: PickOptions | None = None,
+    **params: Any,
+) -> PickResult:
+    """One picking trial of `method` on `scene`; every random choice (errors, noise, X_end,
+    planner) from `numpy.random.default_rng(seed)`. params: planner/endpoint/smoothing options
+    as for `workbench.plan`."""
+    if method not in METHODS:
+        raise ValueError(f"method: {method!r} is not one of {', '.join(METHODS)}")
+    opt = options or PickOptions()
+    planner = "irrt" if method == "vs-irrt" else method
+    planner_kw, endpoint_kw, smoothing_kw, timing_kw, _ = split_params(params)
+    planner_options = planners.make_options(planner, **planner_kw)
+    endpoint_options = EndpointOptions(**endpoint_kw)
+    smoothing, timing = SmoothingOptions(**smoothing_kw), TimingOptions(**timing_kw)
+
+    rng = np.random.default_rng(seed)
+    errors = opt.errors.sample(rng)
+    robot = UR3(pose_from_xyz_rpy(scene.robot.base_position, scene.robot.base_rpy))
+    arm = TrueArm(robot, errors)
+    judge = ArmWorld.from_scene(scene, robot.copy(), resolution=opt.resolution / 2)
+    true_center = np.asarray(scene.target.center, dtype=float)
+    q0 = np.asarray(scene.robot.start, dtype=float)
+    noise_rng = rng if opt.errors.depth_noise else None
+    trial = _Trial(method=method, seed=seed, arm=arm, judge=judge, true_center=true_center)
+
+    # 1. Perceive from the start; the estimate places what is seen with the believed pose.
+    seen = perceive(
+        scene,
+        arm.frame_pose(q0, CAMERA),
+        arm.believed_pose(q0, CAMERA),
+        noise_rng,
+        cloud=CloudOptions(voxel=opt.voxel),
+    )
+    if seen.fruit_center is None:
+        return trial.failed(PickFailure.FRUIT_LOST, perception=seen, errors=errors)
+    estimated = scene.with_target(tuple(seen.fruit_center))
+    world = ArmWorld.from_scene(estimated, robot, resolution=opt.resolution, margin=opt.margin)
+    if opt.world == "perceived":
+        world = world.with_octree(seen.points_world, voxel=opt.voxel)
+
+    # The approach corridor: X_end is accepted only if the straight camera line from it to
+    # the picking pose is free in the planner's world with the target (to be grasped) removed.
+    d_bar = float(robot.camera_M_tcp[2, 3])  # the TCP at the fruit centre
+    corridor = ArmWorld.from_scene(
+        estimated, robot.copy(), resolution=opt.resolution, include_target=False, margin=opt.margin
+    )
+    if opt.world == "perceived":
+        keep = np.linalg.norm(seen.points_world - seen.fruit_center, axis=1) > (
+            scene.target.radius + opt.voxel
+        )
+        corridor = corridor.with_octree(seen.points_world[keep], voxel=opt.voxel)
+
+    def approachable(q: np.ndarray) -> bool:
+        line = cartesian_approach(robot, q, seen.fruit_center, d_bar)
+        return line is not None and all(
+            corridor.is_motion_valid(a, b)
+            for a, b in zip(np.vstack([q, line])[:-1], line, strict=True)
+        )
+
+    # 2-3. X_end around the estimated centre, then plan, shorten, smooth, time.
+    t0 = time.perf_counter()
+    # A planner that exhausts its budget gets a fresh X_end (another sample of the shell), up
+    # to `endpoint_tries` times; the time of every try counts in the pick.
+    planning_time = 0.0
+    for _ in range(opt.endpoint_tries):
+        endpoint = choose_endpoint(
+            estimated, robot, world.is_state_valid, q0, rng, endpoint_options, accept=approachable
+        )
+        problem = Problem(
+            scene=estimated,
+            world=world,
+            world_kind=opt.world,
+            space=planners.Space(robot.lower, robot.upper),
+            start=q0,
+            endpoint=endpoint,
+            endpoint_time_s=time.perf_counter() - t0,
+        )
+        plan = solve(
+            problem,
+            planner,
+            planner_options,
+            smoothing,
+            rng,
+            timing=timing,
+            seed=seed,
+            params=params,
+        )
+        planning_time += plan.stats.get("planning_time_s", 0.0) + plan.stats.get(
+            "smoothing_time_s", 0.0
+        )
+        if plan.status != "budget_exhausted":
+            break
+    trial = replace(trial, plan=plan, planning_time=planning_time, perception=seen, errors=errors)
+    if not plan.success:
+        return trial.failed(PickFailure.PLANNING_FAILED)
+
+    # 4. Execute the timed path with the true joint angles, judged against the true scene.
+    trajectory = plan.trajectory
+    if not trial.executes_freely(trajectory[:, 1:]):
+        return trial.failed(PickFailure.COLLISION, collided=True, execution=trajectory)
+    q_end = trajectory[-1, 1:]
+
+    if method == "vs-irrt":
+        # Servo until the fruit is centred at the nearest depth at which it still fits in the
+        # image, then slide the last stretch along the (now aligned) optical axis.
+        d_servo = servo_depth(scene.intrinsics, scene.target.radius)
+        loop = replace(
+            opt.servo,
+            controller=replace(opt.servo.controller, d_bar=d_servo),
+            fruit_radius_m=opt.servo.fruit_radius_m or scene.target.radius,
+        )
+        result = servo(
+            arm,
+            scene,
+            q_end,
+            loop,
+            is_valid=lambda q: judge.is_state_valid(arm.true_q(q)),
+            rng=noise_rng,
+        )
+        servo_rows = _timed(result.history.q, result.history.t, trajectory[-1, 0])
+        full = np.vstack([trajectory, servo_rows]) if len(servo_rows) else trajectory
+        status_failure = {
+            ServoStatus.TIMEOUT: PickFailure.SERVO_TIMEOUT,
+            ServoStatus.COLLISION: PickFailure.COLLISION,
+            ServoStatus.FRUIT_LOST: PickFailure.FRUIT_LOST,
+        }
+        if result.status is not ServoStatus.CONVERGED:
+            return trial.failed(
+                status_failure[result.status],
+                collided=result.status is ServoStatus.COLLISION,
+                execution=full,
+                servo=result,
+                servo_time=result.time_s,
+            )
+        oMcam = robot.frame_pose(result.q, CAMERA)  # believed; the fruit is on its axis
+        believed_center = oMcam[:3, 3] + float(result.history.depth[-1]) * oMcam[:3, 2]
+        final = cartesian_approach(robot, result.q, believed_center, d_bar)
+        if final is None:
+            return trial.failed(PickFailure.PLANNING_FAILED, execution=full, servo=result)
+        duration = (float(result.history.depth[-1]) - d_bar) / opt.approach_speed
+        times = full[-1, 0] + np.linspace(0.0, duration, len(final) + 1)[1:]
+        full = np.vstack([full, np.column_stack([times, final])])
+        servo_time = result.time_s + duration
+        if not trial.executes_freely(np.vstack([result.q, final])):
+            return trial.failed(
+                PickFailure.COLLISION,
+                collided=True,
+                execution=full,
+                servo=result,
+                servo_time=servo_time,
+            )
+        return trial.judged(final[-1], full, servo=result, servo_time=servo_time)
+
+    # Open loop: straight to the picking pose computed from the estimated centre.
+    approach = cartesian_approach(robot, q_end, seen.fruit_center, d_bar)
+    if approach is None:
+        return trial.failed(PickFailure.PLANNING_FAILED, execution=trajectory)
+    distance = float(
+        np.linalg.norm(
+            robot.frame_position(q_end, CAMERA) - robot.frame_position(approach[-1], CAMERA)
+        )
+    )
+    duration = distance / opt.approach_speed
+    times = trajectory[-1, 0] + np.linspace(0.0, duration, len(approach))
+    full = np.vstack([trajectory, np.column_stack([times, approach])])
+    if not trial.executes_freely(np.vstack([q_end, approach])):
+        return trial.failed(
+            PickFailure.COLLISION, collided=True, execution=full, servo_time=duration
+        )
+    return trial.judged(approach[-1], full, servo_time=duration)
+
+
+def servo_depth(camera, radius: float, margin: float = 1.1) -> float:
+    """The nearest depth (m) at which a fruit of `radius` still fits in the image with a 10 %
+    margin: r / sin(half the narrower field of view) (there the servo hands over)."""
+    half_fov = min(
+        np.arctan2(camera.cx, camera.fx),
+        np.arctan2(camera.width - camera.cx, camera.fx),
+        np.arctan2(camera.cy, camera.fy),
+        np.arctan2(camera.height - camera.cy, camera.fy),
+    )
+    return margin * radius / float(np.sin(half_fov))
+
+
+def cartesian_approach(
+    robot: UR3, q_from: np.ndarray, fruit_center: np.ndarray, d_bar: float
+) -> np.ndarray | None:
+    """Joint configurations (k, 6) moving the camera in a straight line along the line of
+    sight to the fruit until the fruit centre is d_bar in front of it (the TCP on the centre),
+    orientation held; None if IK fails on the way."""
+    oMcam = robot.frame_pose(q_from, CAMERA)
+    start = oMcam[:3, 3]
+    axis = fruit_center - start
+    axis /= np.linalg.norm(axis)
+    # Aim the optical axis at the estimated centre, then slide along it.
+    goal = fruit_center - d_bar * axis
+    n = max(1, int(np.ceil(np.linalg.norm(goal - start) / APPROACH_STEP_M)))
+    rotation = _aim(oMcam[:3, :3], axis)
+    rows, q = [], np.asarray(q_from, dtype=float)
+    for k in range(1, n + 1):
+        pose = np.eye(4)
+        pose[:3, :3] = rotation
+        pose[:3, 3] = start + (k / n) * (goal - start)
+        solutions = robot.ik_within_limits(pose, q_ref=q, frame=CAMERA)
+        if len(solutions) == 0:
+            return None
+        q = solutions[0]
+        rows.append(q)
+    return np.array(rows)
+
+
+def _aim(R: np.ndarray, axis: np.ndarray) -> np.ndarray:
+    """The rotation nearest R whose z axis is `axis` (R turned by the smallest angle)."""
+    z = R[:, 2]
+    v = np.cross(z, axis)
+    s, c = np.linalg.norm(v), float(z @ axis)
+    if s < 1e-12:
+        return R.copy()
+    k = v / s
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    turn = np.eye(3) + s * K + (1 - c) * K @ K
+    return turn @ R
+
+
+def _timed(qs: np.ndarray, ts: np.ndarray, t0: float) -> np.ndarray:
+    if len(qs) == 0:
+        return np.zeros((0, 7))
+    return np.column_stack([t0 + ts, qs])
+
+
+@dataclass(frozen=True, kw_only=True)
+class _Trial:
+    """What a trial knows so far, and how it ends."""
+
+    method: str
+    seed: int
+    arm: TrueArm
+    judge: ArmWorld
+    true_center: np.ndarray
+    plan: PlanResult | None = None
+    planning_time: float = 0.0
+    perception: Perception | None = None
+    errors: ErrorSample | None = None
+
+    def executes_freely(self, qs: np.ndarray) -> bool:
+        """Every segment of the commanded joint path, with the true joint angles, is free in
+        the true scene (checked at half the planning resolution)."""
+        true_qs = qs + self.arm.errors.joint_bias
+        if not self.judge.is_state_valid(true_qs[0]):
+            return False
+        return all(
+            self.judge.is_motion_valid(a, b) for a, b in zip(true_qs[:-1], true_qs[1:], strict=True)
+        )
+
+    def _result(self, **kw: Any) -> PickResult:
+        execution = kw.pop("execution", None)
+        trajectory = np.zeros((0, 7)) if execution is None else execution
+        servo_time = kw.pop("servo_time", 0.0)
+        execution_time = float(trajectory[-1, 0]) - servo_time if len(trajectory) else 0.0
+        return PickResult(
+            method=self.method,
+            seed=self.seed,
+            estimate_error_m=None
+            if self.perception is None or self.perception.fruit_center is None
+            else float(np.linalg.norm(self.perception.fruit_center - self.true_center)),
+            time_per_pick_s=self.planning_time + max(execution_time, 0.0) + servo_time,
+            planning_time_s=self.planning_time,
+            execution_time_s=max(execution_time, 0.0),
+            servo_time_s=servo_time,
+            trajectory=trajectory,
+            plan=self.plan,
+            perception=kw.pop("perception", self.perception),
+            errors=kw.pop("errors", self.errors),
+            **kw,
+        )
+
+    def failed(self, failure: PickFailure, *, collided: bool = False, **kw: Any) -> PickResult:
+        return self._result(
+            success=False,
+            failure=failure.value,
+            final_error_m=None,
+            collided=collided,
+            **kw,
+        )
+
+    def judged(self, q_final: np.ndarray, execution: np.ndarray, **kw: Any) -> PickResult:
+        tcp = self.arm.frame_pose(q_final, TCP)[:3, 3]
+        error = float(np.linalg.norm(tcp - self.true_center))
+        ok = error <= 0.01
+        return self._result(
+            success=ok,
+            failure=None if ok else PickFailure.MISSED_FRUIT.value,
+            final_error_m=error,
+            collided=False,
+            execution=execution,
+            **kw,
+        )
