@@ -1,5 +1,5 @@
 """Screenshot of the workbench for the README: starts the server on a free loopback port, opens
-it in /usr/bin/chromium with Playwright, presses Plan (and Servo), and saves docs/workbench.png.
+it in /usr/bin/chromium with Playwright, presses Plan (and Servo), closes viser's software-WebGL notice and saves docs/workbench.png.
 
     .venv/bin/python scripts/screenshot.py [--out docs/workbench.png] [--no-servo]
 """
@@ -30,6 +30,17 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def dismiss_software_webgl_toast(page) -> bool:
+    """Close viser's "Software WebGL rendering detected" notification (it never closes by
+    itself) with its own close button, as a user would. True if it was there."""
+    toast = page.locator(".mantine-Notification-root", has_text="Software WebGL rendering")
+    if toast.count() == 0:
+        return False
+    toast.first.locator("button").first.click()
+    toast.first.wait_for(state="detached", timeout=10_000)
+    return True
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument(
@@ -57,6 +68,7 @@ def main() -> int:
                 page.get_by_role("button", name="Servo").click()
                 page.get_by_text("status: converged").wait_for()
             session.jobs.wait_idle(60)
+            dismiss_software_webgl_toast(page)
             time.sleep(6)  # let the software renderer draw the last updates
             Path(args.out).parent.mkdir(parents=True, exist_ok=True)
             page.screenshot(path=args.out)

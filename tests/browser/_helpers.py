@@ -37,9 +37,13 @@ def wait_until(predicate, timeout: float = 120.0, interval: float = 0.1) -> bool
 
 
 def start_workbench(scene=None):
+    """The workbench on a free loopback port, writing its files into a fresh temp directory."""
+    import tempfile
+
     from workbench.server import Workbench
 
-    return Workbench(host="127.0.0.1", port=free_port(), scene=scene)
+    out_dir = tempfile.mkdtemp(prefix="workbench-browser-")
+    return Workbench(host="127.0.0.1", port=free_port(), scene=scene, out_dir=out_dir)
 
 
 def open_page(browser, app):

@@ -131,3 +131,99 @@ def test_point_scene_plans_with_its_ellipsoid(browser):
         page.close()
     finally:
         app.stop()
+
+
+# -- actions that servo: a low-resolution camera (160 x 120, same field of view) keeps the
+# ray-cast images cheap; what is tested is the page, not the image quality.
+
+
+@pytest.fixture(scope="module")
+def small_camera_workbench():
+    from dataclasses import replace
+
+    from workbench.scene.model import Camera
+    from workbench.server.app import default_scene
+
+    scene = default_scene()
+    c = scene.intrinsics
+    k = 160 / c.width
+    small = Camera(
+        width=160,
+        height=120,
+        fx=c.fx * k,
+        fy=c.fy * k,
+        cx=c.cx * k,
+        cy=c.cy * k,
+        d_min=c.d_min,
+        d_max=c.d_max,
+    )
+    app = start_workbench(replace(scene, camera=small))
+    yield app
+    app.stop()
+
+
+def test_servo_button_converges_and_shows_the_camera_image(browser, small_camera_workbench):
+    page, session = open_page(browser, small_camera_workbench)
+    _plan_and_wait(page, session)
+    page.get_by_role("button", name="Servo").click()
+    page.get_by_text("status: converged").wait_for(timeout=WAIT_MS)
+    assert session.last_servo.status.value == "converged"
+    assert session.servo.image_frames > 0
+    assert len(session.playback.timeline) > len(session.outcome.trajectory)
+    assert len(session.view.handles["camera_trail"].points) > 0
+    page.close()
+
+
+def test_pick_button_reports_the_pick_status_in_the_page(browser, small_camera_workbench):
+    page, session = open_page(browser, small_camera_workbench)
+    page.get_by_role("button", name="Pick").click()
+    assert wait_until(lambda: session.last_pick is not None, timeout=WAIT_MS / 1000)
+    res = session.last_pick
+    page.get_by_text(f"status: {res.status}").wait_for(timeout=WAIT_MS)
+    assert session.servo.image_frames > 0  # the start image, at least
+    if res.servo is not None:
+        assert len(session.servo.plot_px.data[0]) == len(res.servo.history.t)
+    page.close()
+
+
+def test_demo_tour_runs_every_caption_to_the_servo_view(browser, small_camera_workbench):
+    page, session = open_page(browser, small_camera_workbench)
+    session.tour_pause_s = 0.5
+    page.get_by_role("button", name="Demo").click()
+    page.get_by_text("Tour 6/6").wait_for(timeout=WAIT_MS)
+    page.get_by_text("status: converged").wait_for(timeout=WAIT_MS)
+    assert session.tour_steps == [0, 1, 2, 3, 4, 5]
+    planners = [r["planner"] for r in session.runs]
+    assert planners[:4] == ["rrt", "irrt", "irrt", "irrt"]
+    page.close()
+
+
+def test_playback_buttons_pause_and_step(browser, small_camera_workbench):
+    page, session = open_page(browser, small_camera_workbench)
+    _plan_and_wait(page, session)
+    session.playback.speed.value = "0.25x"
+    page.get_by_role("button", name="Animate").click()
+    assert wait_until(lambda: session.playback.playing)
+    page.get_by_role("button", name="Pause").click()
+    assert wait_until(lambda: not session.playback.playing)
+    k = session.playback.index
+    assert k < len(session.playback.timeline) - 1
+    page.get_by_role("button", name="Step").click()
+    assert wait_until(lambda: session.playback.index == k + 1)
+    page.close()
+
+
+def test_export_button_downloads_the_result(browser, workbench):
+    page, session = open_page(browser, workbench)
+    _plan_and_wait(page, session)
+    with page.expect_download(timeout=WAIT_MS) as info:
+        page.get_by_role("button", name="Export").click()
+    download = info.value
+    assert download.suggested_filename.endswith("-result.json")
+    import json
+
+    doc = json.loads(open(download.path()).read())
+    assert doc["status"] == "success"
+    assert wait_until(lambda: len(session.exported) == 2)
+    page.get_by_text(str(session.exported[0].parent)).wait_for(timeout=WAIT_MS)
+    page.close()

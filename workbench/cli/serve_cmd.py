@@ -15,6 +15,11 @@ def add_parser(subparsers) -> None:
     p.add_argument("--port", type=int, default=8080, help="port (default 8080)")
     p.add_argument("--scene", metavar="FILE", help="a vsirrt-scene/1 or vsirrt-points/1 file")
     p.add_argument("--demo", action="store_true", help="start the teaching tour in every tab")
+    p.add_argument(
+        "--out-dir",
+        default="workbench-output",
+        help="where Save scene, Export and Record write their files (default ./workbench-output)",
+    )
     p.set_defaults(run=run)
 
 
@@ -35,8 +40,11 @@ def run(args: argparse.Namespace) -> int:
             raise InvalidInput(f"--scene: cannot read {args.scene}: {exc.strerror}") from None
     from workbench.server import Workbench
 
-    app = Workbench(host=args.host, port=args.port, scene=scene, demo=args.demo)
+    app = Workbench(
+        host=args.host, port=args.port, scene=scene, demo=args.demo, out_dir=args.out_dir
+    )
     print(f"VS-IRRT workbench at {app.url}  (Ctrl-C stops it)", flush=True)
+    print(f"files are written to {app.out_dir}", flush=True)
     try:
         while True:
             time.sleep(3600)

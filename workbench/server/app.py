@@ -44,6 +44,13 @@ class Timing:
     status: str | None = None
 
 
+def _slug(name: str) -> str:
+    """A file-name-safe version of a scene name."""
+    import re
+
+    return re.sub(r"[^A-Za-z0-9_.-]+", "-", name).strip("-") or "scene"
+
+
 def default_scene() -> Scene:
     """The built-in demo scene: `scenes/demo.json` when present, else a seeded orchard."""
     from workbench.scene import load_scene, random_scene
@@ -97,6 +104,14 @@ class Session:
         self._ghost_lock = threading.Lock()
         self._last_good_target: tuple[float, float, float] | None = None
         self.servo: Any = None  # workbench.server.servo_view.ServoView, built lazily
+        self.last_servo: Any = None  # workbench.servo.loop.ServoResult of the last Servo
+        self.last_pick: Any = None  # workbench.pick.PickResult of the last Pick
+        self.ab: list[backend.Outcome] = []  # the last A/B comparison (A, B)
+        self.exported: list[Path] = []  # files the last Save scene / Export / Record wrote
+        self._perceived: tuple[Any, int, np.ndarray, np.ndarray] | None = None
+        from workbench.server.playback import Playback
+
+        self.playback = Playback(self)
         self._wire()
         self.set_scene(scene, announce=False)
 
@@ -113,11 +128,10 @@ class Session:
         b["Servo"].on_click(lambda _e: self.run_servo())
         b["Pick"].on_click(lambda _e: self.run_pick())
         b["Demo"].on_click(lambda _e: self.demo())
+        b["Compare A/B"].on_click(lambda _e: self.compare_ab())
         c.upload.on_upload(lambda _e: self.load_upload(c.upload.value.name, c.upload.value.content))
         c.show_tree.on_update(lambda _e: self._set_tree_visible(c.show_tree.value))
-        c.show_perceived.on_update(
-            lambda _e: self.view.set_perceived_visible(c.show_perceived.value)
-        )
+        c.show_perceived.on_update(lambda _e: self.toggle_perceived(c.show_perceived.value))
         c.collision_geometry.on_update(
             lambda _e: self.view.set_geometry(c.collision_geometry.value)
         )
@@ -143,6 +157,9 @@ class Session:
         self.scene = scene
         self.outcome = None
         self.runs = []
+        self.ab = []
+        self._perceived = None
+        self.playback.clear()
         with self.client.atomic():
             self.view.show_scene(scene)
             if self.gizmo is not None:
@@ -177,6 +194,7 @@ class Session:
             c.set_status("idle")
             c.stats.content = "no run yet"
             c.compare.content = ""
+            c.ab_table.content = ""
         if announce:
             self.controls.show_message(f"loaded scene {scene.name!r}")
 
@@ -210,26 +228,87 @@ class Session:
 
         self.jobs.submit(work, label="random scene")
 
-    def save_scene(self) -> None:
+    def _write_out(self, files: list[tuple[str, bytes]]) -> list[Path]:
+        """Write files into the server's output directory and send each to the browser as a
+        download; the page names the directory."""
+        out_dir = self.app.out_dir
+        out_dir.mkdir(parents=True, exist_ok=True)
+        written = []
+        for name, data in files:
+            path = out_dir / name
+            path.write_bytes(data)
+            written.append(path)
+            self.client.send_file_download(name, data, save_immediately=True)
+        self.exported = written
+        return written
+
+    def save_scene(self) -> list[Path]:
         from workbench.scene import dumps_point_scene, dumps_scene
 
         s = self.scene
         text = dumps_point_scene(s) if isinstance(s, PointScene) else dumps_scene(s)
-        self.client.send_file_download(f"{s.name or 'scene'}.json", text.encode())
-        self.controls.show_message(f"scene {s.name!r} sent as a download")
+        (path,) = self._write_out([(f"{_slug(s.name or 'scene')}.json", text.encode())])
+        self.controls.show_message(f"scene saved to {path} (and sent as a download)")
+        return [path]
 
-    def export(self) -> None:
+    def export(self) -> list[Path]:
+        """The last plan's result as `vsirrt-result/1` JSON and its paths as CSV."""
+        import json
+
         o = self.outcome
         if o is None:
             self.controls.show_message("nothing to export: press Plan first")
-            return
-        import json
-
-        self.client.send_file_download(
-            "result.json", (json.dumps(o.to_json(), indent=1) + "\n").encode()
+            return []
+        stem = f"{_slug(self.scene.name or 'scene')}-{o.planner}-seed{o.seed}"
+        paths = self._write_out(
+            [
+                (f"{stem}-result.json", (json.dumps(o.to_json(), indent=1) + "\n").encode()),
+                (f"{stem}-paths.csv", o.to_csv().encode()),
+            ]
         )
-        self.client.send_file_download("paths.csv", o.to_csv().encode())
-        self.controls.show_message("result.json and paths.csv sent as downloads")
+        self.controls.show_message(
+            f"exported {paths[0].name} and {paths[1].name} to {paths[0].parent} "
+            "(and sent as downloads)"
+        )
+        return paths
+
+    # -- the perceived world ----------------------------------------------------------------
+    def perceived_world(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """(points (n, 3), octree voxels (m, 4)) seen from the start camera with the panel's
+        seed, as `world="perceived"` plans with them; cached per scene and seed."""
+        if not isinstance(self.scene, Scene):
+            return None
+        seed = int(self.controls.seed.value)
+        cached = self._perceived
+        if cached is not None and cached[0] is self.scene and cached[1] == seed:
+            return cached[2], cached[3]
+        points = backend.perceived_points(self.scene, seed)
+        voxels = backend.octree_voxels(points)
+        self._perceived = (self.scene, seed, points, voxels)
+        return points, voxels
+
+    def show_perceived_points(self, points: np.ndarray) -> None:
+        """Draw a given perceived cloud (e.g. the one a pick planned in) and its octree."""
+        self.view.draw_perceived(
+            points, backend.octree_voxels(points), visible=self.controls.show_perceived.value
+        )
+
+    def toggle_perceived(self, visible: bool) -> Job | None:
+        if not visible or "octree" in self.view.handles:
+            self.view.set_perceived_visible(visible)
+            return None
+        if not isinstance(self.scene, Scene):
+            self.controls.show_message("point scenes have no camera: nothing is perceived")
+            return None
+
+        def work(token: CancelToken) -> None:
+            self.controls.set_status("perceiving", "depth image from the start camera")
+            seen = self.perceived_world()
+            if seen is not None and not token.cancelled:
+                self.view.draw_perceived(*seen, visible=self.controls.show_perceived.value)
+            self.controls.set_status("idle" if self.outcome is None else self.outcome.status)
+
+        return self.jobs.submit(work, label="perceive")
 
     # -- start configuration and the fruit gizmo ---------------------------------------------
     def _start_changed(self) -> None:
@@ -340,6 +419,7 @@ class Session:
         c = self.controls
         view = self.view
         max_it = max(1, int(params.get("max_iterations", 20000)))
+        self.playback.clear()
         with self.client.atomic():
             view.clear_plan()
             view.set_ghost(None)
@@ -368,6 +448,10 @@ class Session:
             return None
         self._draw_outcome(out, scene, params)
         timing.drawn = time.perf_counter()
+        if world == "perceived" and isinstance(scene, Scene) and scene is self.scene:
+            seen = self.perceived_world()  # the cloud and octree this plan checked against
+            if seen is not None:
+                view.draw_perceived(*seen, visible=c.show_perceived.value)
         timing.status = out.status
         self.outcome = out
         if on_done is not None:
@@ -407,8 +491,11 @@ class Session:
             detail = ""
             if out.colliding_links:
                 detail = "colliding: " + ", ".join(f"{a} / {b}" for a, b in out.colliding_links)
-                view.set_ghost(
-                    out.goal if out.status == "goal_in_collision" else out.start, ok=False
+                at_goal = out.status == "goal_in_collision"
+                q_bad = out.goal if at_goal else out.start
+                view.set_ghost(q_bad if at_goal else None, ok=False)
+                view.highlight_collision(
+                    q_bad, out.colliding_links, on="ghost_bad" if at_goal else "robot"
                 )
             elif out.status == "goal_unreachable":
                 detail = "no camera pose in the X_end shell has a collision-free IK solution"
@@ -430,23 +517,64 @@ class Session:
 
     # -- animate / servo / pick / record / demo -----------------------------------------------
     def animate(self) -> Job | None:
+        """Play the smoothed, timed trajectory of the last plan on the playback timeline."""
+        from workbench.server.playback import Timeline
+
         o = self.outcome
         if o is None or not o.success or not isinstance(self.scene, Scene):
             self.controls.show_message("nothing to animate: plan a path first")
             return None
-        path = o.smoothed_path
+        rows = o.trajectory
+        if rows is None or len(rows) < 2:  # no timing (e.g. a single-point path)
+            rows = np.column_stack([np.arange(len(o.smoothed_path)) / 30, o.smoothed_path])
+        self.playback.load(Timeline.of([("plan", rows)]))
+        return self.playback.play()
+
+    # -- A/B comparison ---------------------------------------------------------------------
+    def compare_ab(self) -> Job | None:
+        """Run planners A and B on the same scene and seed with the panel's options; both
+        smoothed paths overlaid in their own colours, their statistics side by side."""
+        c = self.controls
+        a, b = c.planner_a.value, c.planner_b.value
+        seed, world = int(c.seed.value), c.world.value
+        requests = []
+        for name in (a, b):
+            params = c.params(planner=name)
+            if isinstance(self.scene, Scene):
+                params["orientation"] = c.endpoint_mode.value
+            try:
+                backend.validate_params(
+                    name, {k: v for k, v in params.items() if k != "orientation"}
+                )
+            except ValueError as exc:
+                c.show_message(f"not compared: {name}: {exc}")
+                return None
+            requests.append((name, params))
+        scene = self.scene
 
         def work(token: CancelToken) -> None:
-            self.controls.set_status("animating")
-            for k, q in enumerate(path):
+            self.playback.clear()
+            with self.client.atomic():
+                self.view.clear_plan()
+                self.view.set_ghost(None)
+            outs = []
+            for k, (name, params) in enumerate(requests):
+                c.set_status("comparing", f"{'AB'[k]}: {name}, seed {seed}")
+                c.progress.value = 50.0 * k
+                outs.append(
+                    backend.run_plan(scene, planner=name, seed=seed, world=world, params=params)
+                )
                 if token.cancelled:
                     return
-                self.view.set_robot(q)
-                self.controls.progress.value = 100.0 * (k + 1) / len(path)
-                time.sleep(1 / 30)
-            self.controls.set_status(o.status)
+            self.ab = outs
+            with self.client.atomic():
+                self.view.draw_ab(
+                    f"A: {a}", outs[0].smoothed_path, f"B: {b}", outs[1].smoothed_path
+                )
+                c.set_ab_table(outs[0].stats_rows(), outs[1].stats_rows())
+                c.set_status("compared", f"A {a}: {outs[0].status}, B {b}: {outs[1].status}")
 
-        return self.jobs.submit(work, label="animate")
+        return self.jobs.submit(work, label="compare")
 
     def run_servo(self) -> Job | None:
         from workbench.server import servo_view
@@ -479,8 +607,12 @@ class Workbench:
         port: int = 8080,
         scene: Scene | PointScene | None = None,
         demo: bool = False,
+        out_dir: str | Path | None = None,
     ) -> None:
         self.scene = scene if scene is not None else default_scene()
+        # Save scene / Export / Record write here (and send a download): a place the user
+        # can find on the server's machine, named in the page.
+        self.out_dir = Path(out_dir if out_dir is not None else "workbench-output").resolve()
         self.demo_on_connect = demo
         self.server = viser.ViserServer(host=host, port=port, label="VS-IRRT workbench")
         self.server.gui.configure_theme(control_width="large")

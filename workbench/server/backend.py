@@ -40,6 +40,8 @@ class Outcome:
     shell: tuple[np.ndarray, float, float] | None = None  # (centre (3,), R_min, R_max)
     result: Any = None  # workbench.api.PlanResult for arm scenes
     colliding_links: list[tuple[str, str]] = field(default_factory=list)
+    world: str = "true"
+    trajectory: np.ndarray | None = None  # (k, 7): t, q after time parameterisation (arm)
 
     @property
     def success(self) -> bool:
@@ -165,6 +167,8 @@ def run_plan(
         shell=None if ep is None else (np.asarray(ep.center, float), ep.r_min, ep.r_max),
         result=res,
         colliding_links=colliding,
+        world=world,
+        trajectory=res.trajectory,
     )
 
 
@@ -232,6 +236,33 @@ def _run_points(ps, planner, seed, params, callback, callback_every) -> Outcome:
         stats=stats,
         tree=raw.tree,
     )
+
+
+def perceived_points(scene: Scene, seed: int) -> np.ndarray:
+    """(n, 3) the world point cloud the camera sees at the start configuration, exactly as
+    `api.plan(..., world="perceived", seed=seed)` builds its octree from it: the plan's
+    generator is fresh from the seed and perception is the first thing that draws from it."""
+    from workbench.api import make_robot
+    from workbench.perceive import perceive_points
+
+    return perceive_points(
+        scene,
+        make_robot(scene),
+        np.asarray(scene.robot.start, float),
+        np.random.default_rng(seed),
+    )
+
+
+def octree_voxels(points: np.ndarray, voxel: float = 0.02) -> np.ndarray:
+    """(m, 4) occupied leaves of the coal OcTree the perceived world is built from (the same
+    `coal.makeOctree` call as `workbench.world.shapes.octree_obstacle`): centre x, y, z, edge."""
+    import coal
+
+    pts = np.ascontiguousarray(np.asarray(points, float).reshape(-1, 3))
+    if len(pts) == 0:
+        return np.zeros((0, 4))
+    boxes = np.asarray(coal.makeOctree(pts, float(voxel)).toBoxes(), float).reshape(-1, 6)
+    return boxes[:, :4]
 
 
 def finite(x: float) -> float:

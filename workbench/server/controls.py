@@ -100,6 +100,11 @@ class Controls:
                 name: gui.add_button(name) for name in ACTIONS
             }
             self.upload = gui.add_upload_button("Load scene", mime_type="*/*")
+        with gui.add_folder("A/B comparison", expand_by_default=False):
+            self.planner_a = gui.add_dropdown("planner A", PLANNER_NAMES, initial_value="rrt")
+            self.planner_b = gui.add_dropdown("planner B", PLANNER_NAMES, initial_value="irrt")
+            self.buttons["Compare A/B"] = gui.add_button("Compare A/B")
+            self.ab_table = gui.add_markdown("")
         with gui.add_folder("View"):
             self.show_tree = gui.add_checkbox("show tree", True)
             self.show_perceived = gui.add_checkbox("show perceived world", False)
@@ -120,14 +125,17 @@ class Controls:
             self.planner,
             self.world,
             self.endpoint_mode,
+            self.planner_a,
+            self.planner_b,
             *self.joints,
         ]
 
     # -- reading ----------------------------------------------------------------------------
-    def params(self) -> dict[str, Any]:
+    def params(self, planner: str | None = None) -> dict[str, Any]:
         """The planner options the panel sets, for `workbench.api.plan(**params)`; options the
-        chosen planner does not have are left out (IRRT's knobs mean nothing to RRT)."""
-        planner = self.planner.value
+        planner (default: the chosen one) does not have are left out (IRRT's knobs mean
+        nothing to RRT)."""
+        planner = planner or self.planner.value
         out: dict[str, Any] = {s.param: float(self.sliders[s.param].value) for s in SLIDERS}
         out["max_iterations"] = int(self.iterations.value)
         for param, box in self.components.items():
@@ -168,6 +176,19 @@ class Controls:
                 value = "nan" if math.isnan(value) else f"{value:.4g}"
             lines.append(f"| {key} | {value} |")
         self.stats.content = "\n".join(lines)
+
+    def set_ab_table(self, a: dict[str, Any], b: dict[str, Any]) -> None:
+        """Planner A's and B's statistics side by side (rows: every key either run has)."""
+        keys = list(dict.fromkeys([*a, *b]))
+
+        def fmt(v: Any) -> str:
+            if isinstance(v, float):
+                return "nan" if math.isnan(v) else f"{v:.4g}"
+            return "" if v is None else str(v)
+
+        lines = ["| | A | B |", "|---|---|---|"]
+        lines += [f"| {k} | {fmt(a.get(k))} | {fmt(b.get(k))} |" for k in keys]
+        self.ab_table.content = "\n".join(lines)
 
     def set_comparison(self, runs: list[dict[str, Any]]) -> None:
         """A small table of the runs made on the current scene (one row per planner/seed)."""

@@ -154,8 +154,8 @@ def record_file(scene: Scene | PointScene, path: str | Path, **kw: Any) -> Recor
 
 
 def start(session):
-    """The `Record` button: record the session's scene with its current options and send the
-    .viser file to the browser as a download."""
+    """The `Record` button: record the session's scene with its current options, write the
+    .viser file to the output directory and send it to the browser as a download."""
     scene = session.scene
     planner, seed, world, params = session.current_request()
 
@@ -169,11 +169,13 @@ def start(session):
             return
         if token.cancelled:
             return
-        name = f"{scene.name or 'run'}.viser"
-        session.client.send_file_download(name, data)
+        from workbench.server.app import _slug
+
+        name = f"{_slug(scene.name or 'run')}.viser"
+        (path,) = session._write_out([(name, data)])
         session.controls.show_message(
-            f"{name} ({rec.nbytes / 1e6:.1f} MB) sent; open it with viser's client: "
-            "index.html?playbackPath=" + name
+            f"recorded {path} ({rec.nbytes / 1e6:.1f} MB, also sent as a download); play it "
+            "in viser's client: index.html?playbackPath=" + name
         )
         session.controls.set_status(rec.status)
 

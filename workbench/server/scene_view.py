@@ -45,6 +45,9 @@ SMOOTHED_PATH = (20, 190, 60)
 ELLIPSOID = (255, 220, 60)
 SHELL_MIN = (255, 120, 0)
 SHELL_MAX = (255, 200, 120)
+CAMERA_PATH = (255, 60, 0)
+AB_A = (255, 140, 0)  # A/B comparison: planner A orange, planner B cyan
+AB_B = (0, 200, 220)
 
 # The path the camera sweeps is drawn through joint-space interpolation no coarser than this
 # (rad), so a straight C-space edge shows as the curve the camera really follows.
@@ -275,6 +278,8 @@ class SceneView:
         self.urdf: Any = None
         self.ghost: Any = None
         self.ghost_bad: Any = None
+        self.q: np.ndarray | None = None  # the configuration the arm is shown at
+        self.collide: Any = None  # opaque red copy of the arm: only colliding links shown
         self.handles: dict[str, Any] = {}
         self.tree: TreeStream | None = None
         self._tree_pos = np.zeros((0, 3))
@@ -287,16 +292,18 @@ class SceneView:
     # -- whole-scene ----------------------------------------------------------------------
     def clear(self) -> None:
         with self._lock:
+            # The arms first: their root frames are in `handles`, and removing a root first
+            # would leave the URDF helpers removing nodes already gone.
+            for urdf in (self.urdf, self.ghost, self.ghost_bad, self.collide):
+                if urdf is not None:
+                    urdf.remove()
+            self.urdf = self.ghost = self.ghost_bad = self.collide = None
             for h in self.handles.values():
                 try:
                     h.remove()
                 except Exception:  # a child removed with its parent already
                     pass
             self.handles.clear()
-            for urdf in (self.urdf, self.ghost, self.ghost_bad):
-                if urdf is not None:
-                    urdf.remove()
-            self.urdf = self.ghost = self.ghost_bad = None
             if self.tree is not None:
                 self.tree.clear()
             self.tree = None
@@ -352,6 +359,7 @@ class SceneView:
             ("robot", "/robot", None),
             ("ghost", "/ghost", (90, 220, 120)),
             ("ghost_bad", "/ghost_bad", (230, 40, 40)),
+            ("collide", "/collide", (230, 20, 20)),
         ):
             self._put(
                 f"{key}_root",
@@ -367,7 +375,9 @@ class SceneView:
                 self.target,
                 urdf,
                 root_node_name=name,
-                mesh_color_override=None if color is None else (*color, 0.45),
+                mesh_color_override=None
+                if color is None
+                else (*color, 1.0 if key == "collide" else 0.45),
                 load_collision_meshes=key == "robot",
             )
             if key == "robot":
@@ -435,7 +445,8 @@ class SceneView:
         with self._lock:
             if self.urdf is None or self.robot is None:
                 return
-            self.urdf.update_cfg(np.asarray(q, float))
+            self.q = np.asarray(q, float).copy()
+            self.urdf.update_cfg(self.q)
             oMcam = self.robot.frame_pose(q, CAMERA)
             h = self.handles["frustum"]
             h.position = oMcam[:3, 3]
@@ -667,6 +678,7 @@ class SceneView:
         with self._lock:
             for key in [k for k in self.handles if k in _PLAN_KEYS]:
                 self.handles.pop(key).remove()
+            self.highlight_collision(None, [])
             if self.tree is not None:
                 self.tree.clear()
             self._tree_pos = np.zeros((0, 3))
@@ -746,10 +758,11 @@ class SceneView:
 
     # -- perceived world ------------------------------------------------------------------
     def draw_perceived(
-        self, points: np.ndarray | None, voxel: float = 0.02, visible: bool = True
+        self, points: np.ndarray | None, voxels: np.ndarray | None, visible: bool = True
     ) -> None:
-        """The octree's occupied voxels, coloured by height, and the point cloud they came
-        from: points (n, 3) in the world frame."""
+        """The perceived world: the octree's occupied leaves voxels (m, 4: centre, edge) as one
+        batch of cubes coloured by height (blue low, red high), and the point cloud points
+        (n, 3, world frame) they were built from."""
         with self._lock:
             for key in ("octree", "cloud"):
                 old = self.handles.pop(key, None)
@@ -757,30 +770,37 @@ class SceneView:
                     old.remove()
             if points is None or len(points) == 0:
                 return
-            pts = np.asarray(points, float)
-            cells = np.unique(np.floor(pts / voxel).astype(np.int64), axis=0)
-            centers = ((cells + 0.5) * voxel).astype(np.float32)
-            z = centers[:, 2]
-            t = (z - z.min()) / max(float(np.ptp(z)), 1e-9)
-            cmap = np.stack([255 * t, 80 + 120 * (1 - np.abs(2 * t - 1)), 255 * (1 - t)], axis=1)
-            self._put(
-                "octree",
-                self.scene.add_point_cloud(
-                    "/perceived/octree",
-                    centers,
-                    cmap.astype(np.uint8),
-                    point_size=voxel,
-                    point_shape="square",
-                    point_shading="flat",
-                    precision="float32",
-                    visible=visible,
-                ),
-            )
+            if voxels is not None and len(voxels):
+                v = np.asarray(voxels, float)
+                z = v[:, 2]
+                t = (z - z.min()) / max(float(np.ptp(z)), 1e-9)
+                cmap = np.stack(
+                    [255 * t, 80 + 120 * (1 - np.abs(2 * t - 1)), 255 * (1 - t)], axis=1
+                ).astype(np.uint8)
+                cube = trimesh.creation.box(extents=(1.0, 1.0, 1.0))
+                n = len(v)
+                self._put(
+                    "octree",
+                    self.scene.add_batched_meshes_simple(
+                        "/perceived/octree",
+                        np.asarray(cube.vertices, np.float32),
+                        np.asarray(cube.faces, np.uint32),
+                        batched_wxyzs=np.tile(np.array([1.0, 0, 0, 0], np.float32), (n, 1)),
+                        batched_positions=v[:, :3].astype(np.float32),
+                        batched_scales=(v[:, 3] * 0.95).astype(np.float32),
+                        batched_colors=cmap,
+                        opacity=0.55,
+                        flat_shading=True,
+                        cast_shadow=False,
+                        receive_shadow=False,
+                        visible=visible,
+                    ),
+                )
             self._put(
                 "cloud",
                 self.scene.add_point_cloud(
                     "/perceived/cloud",
-                    pts.astype(np.float32),
+                    np.asarray(points, np.float32),
                     np.array((40, 40, 40), np.uint8),
                     point_size=0.003,
                     precision="float32",
@@ -793,6 +813,96 @@ class SceneView:
             for key in ("octree", "cloud"):
                 if key in self.handles:
                     self.handles[key].visible = visible
+
+    # -- failures, playback, comparison ---------------------------------------------------
+    def highlight_collision(
+        self, q: np.ndarray | None, pairs: Sequence[tuple[str, str]], *, on: str = "robot"
+    ) -> list[str]:
+        """Paint the arm links that collide at q (6,) red and name each pair beside them.
+        `on`: which arm shows q ("robot" for a start in collision, "ghost_bad" for a goal).
+        Returns the highlighted link names; q None (or no pairs) clears the highlight."""
+        with self._lock:
+            for key in ("collision_label",):
+                old = self.handles.pop(key, None)
+                if old is not None:
+                    old.remove()
+            for urdf in (self.urdf, self.ghost_bad):
+                for m in getattr(urdf, "_meshes", []):
+                    m.visible = True
+            links = sorted({a for a, _b in pairs} & set(self._link_meshes(self.urdf)))
+            collide = self.handles.get("collide_root")
+            if collide is None or q is None or not links:
+                if collide is not None:
+                    collide.visible = False
+                return []
+            self.collide.update_cfg(np.asarray(q, float))
+            for m in self.collide._meshes:
+                m.visible = _mesh_link(m.name) in links
+            collide.visible = True
+            source = self.urdf if on == "robot" else self.ghost_bad
+            for m in source._meshes:
+                if _mesh_link(m.name) in links:
+                    m.visible = False
+            assert self.robot is not None
+            where = self.robot.frame_pose(np.asarray(q, float), links[0])[:3, 3]
+            text = "collision: " + "; ".join(f"{a} / {b}" for a, b in pairs)
+            self._put(
+                "collision_label",
+                self.scene.add_label("/plan/collision_label", text, position=where + (0, 0, 0.08)),
+            )
+            return links
+
+    @staticmethod
+    def _link_meshes(urdf: Any) -> set[str]:
+        return {_mesh_link(m.name) for m in getattr(urdf, "_meshes", [])}
+
+    def draw_camera_path(self, qs: np.ndarray | None, color=CAMERA_PATH) -> int:
+        """The camera's path over a timeline of configurations qs (n, 6) as one polyline."""
+        with self._lock:
+            old = self.handles.pop("camera_trail", None)
+            if old is not None:
+                old.remove()
+            if qs is None or len(qs) < 2 or self.kind != "arm":
+                return 0
+            seg = _polyline(self.camera_positions(qs))
+            self._put(
+                "camera_trail",
+                self.scene.add_line_segments(
+                    "/plan/camera_trail",
+                    seg,
+                    np.array(color, np.uint8),
+                    thickness=3,
+                    thickness_units="screen",
+                ),
+            )
+            return len(seg)
+
+    def draw_ab(self, label_a: str, path_a, label_b: str, path_b) -> tuple[int, int]:
+        """Two planners' smoothed paths overlaid in their own colours, each labelled at its
+        midpoint. Returns the segments drawn per path."""
+        with self._lock:
+            counts = []
+            for key, label, path, color in (
+                ("ab_a", label_a, path_a, AB_A),
+                ("ab_b", label_b, path_b, AB_B),
+            ):
+                counts.append(self.draw_path(key, path, color))
+                old = self.handles.pop(f"{key}_label", None)
+                if old is not None:
+                    old.remove()
+                if counts[-1]:
+                    p = np.asarray(path, float)
+                    mid = self.to_view(p[len(p) // 2][None, :])[0]
+                    self._put(
+                        f"{key}_label",
+                        self.scene.add_label(f"/plan/{key}_label", label, position=mid),
+                    )
+            return counts[0], counts[1]
+
+
+def _mesh_link(name: str) -> str:
+    """The URDF link a ViserUrdf mesh node belongs to: `/root/visual/.../<link>_<k>`."""
+    return name.rsplit("/", 1)[-1].rsplit("_", 1)[0]
 
 
 _PLAN_KEYS = {
@@ -807,4 +917,9 @@ _PLAN_KEYS = {
     "smoothed",
     "goals",
     "camera_trail",
+    "collision_label",
+    "ab_a",
+    "ab_b",
+    "ab_a_label",
+    "ab_b_label",
 }

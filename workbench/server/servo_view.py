@@ -38,7 +38,8 @@ def annotate(color_bgr: np.ndarray, detection: Any, camera) -> np.ndarray:
 
 
 class ServoView:
-    """Widgets in the session's panel (a `Servo` folder), filled from a servo history."""
+    """Widgets in the session's panel (a `Servo` folder): the camera image and the charts of a
+    servo history. The session's `Playback` moves through the frames and calls `on_frame`."""
 
     def __init__(self, session) -> None:
         self.session = session
@@ -46,6 +47,7 @@ class ServoView:
         blank = np.zeros((240, IMAGE_WIDTH, 3), np.uint8)
         with gui.add_folder("Servo"):
             self.image = gui.add_image(blank, label="camera", format="jpeg")
+            self.caption = gui.add_markdown("")
             empty = (np.zeros(1), np.zeros(1))
             self.plot_px = gui.add_uplot(
                 empty,
@@ -74,60 +76,50 @@ class ServoView:
                 title="camera speed",
                 aspect=2.0,
             )
-            self.playback = gui.add_slider("playback", 0, 1, 1, 0, disabled=True)
             self.summary = gui.add_markdown("")
         self.history: Any = None
-        self.playback.on_update(lambda _e: self.show_frame(int(self.playback.value)))
+        self.image_frames = 0  # images shown so far (tests)
 
     def load(self, history, summary: str) -> None:
-        """Show a whole history (`workbench.servo.loop.ServoHistory`)."""
+        """Fill the charts from a whole history (`workbench.servo.loop.ServoHistory`)."""
         self.history = history
-        n = len(history.t)
         t = np.asarray(history.t, float)
         self.plot_px.data = (t, np.nan_to_num(np.asarray(history.e_px, float)))
         self.plot_depth.data = (t, np.nan_to_num(np.asarray(history.e_depth, float)))
         speed = np.linalg.norm(np.asarray(history.v, float)[:, :3], axis=1)
         self.plot_speed.data = (t, speed)
-        self.playback.max = max(1, n - 1)
-        self.playback.disabled = n < 2
         self.summary.content = summary
-        view = self.session.view
-        cams = view.camera_positions(np.asarray(history.q, float))
-        from workbench.server.scene_view import _polyline
 
-        view._put(
-            "camera_trail",
-            view.scene.add_line_segments(
-                "/plan/camera_trail",
-                _polyline(cams),
-                np.array((255, 60, 0), np.uint8),
-                thickness=3,
-                thickness_units="screen",
-            ),
-        )
-        self.playback.value = max(0, n - 1)
-        self.show_frame(n - 1)
+    def show_image(self, color_bgr: np.ndarray, detection: Any, caption: str) -> None:
+        scene = self.session.scene
+        img = annotate(color_bgr, detection, scene.intrinsics)
+        w = IMAGE_WIDTH
+        self.image.image = cv2.resize(img, (w, int(img.shape[0] * w / img.shape[1])))
+        self.caption.content = caption
+        self.image_frames += 1
 
-    def show_frame(self, k: int) -> None:
-        """Pose the arm at frame k and show its rendered, annotated camera image."""
+    def show_servo_frame(self, j: int) -> None:
+        """Render and show the camera image of servo frame j, annotated."""
         h = self.history
         scene = self.session.scene
-        if h is None or not isinstance(scene, Scene) or not 0 <= k < len(h.t):
+        if h is None or not isinstance(scene, Scene) or not 0 <= j < len(h.t):
             return
         from workbench.perception.camera import RGBDCamera
         from workbench.perception.detect import detect_fruit
         from workbench.robot import CAMERA
 
-        q = np.asarray(h.q[k], float)
-        view = self.session.view
-        view.set_robot(q)
-        oMc = view.robot.frame_pose(q, CAMERA)
-        cam = RGBDCamera(scene.intrinsics)
-        frame = cam.render(scene, oMc)
+        q = np.asarray(h.q[j], float)
+        oMc = self.session.view.robot.frame_pose(q, CAMERA)
+        frame = RGBDCamera(scene.intrinsics).render(scene, oMc)
         det = detect_fruit(frame.color, frame.depth, scene.intrinsics)
-        img = annotate(frame.color, det, scene.intrinsics)
-        w = IMAGE_WIDTH
-        self.image.image = cv2.resize(img, (w, int(img.shape[0] * w / img.shape[1])))
+        e = float(h.e_px[j]) if np.isfinite(h.e_px[j]) else float("nan")
+        self.show_image(frame.color, det, f"servo frame {j + 1}/{len(h.t)}, pixel error {e:.1f}")
+
+    def on_frame(self, k: int, playing: bool) -> None:
+        """Playback hook: a servo frame of the timeline shows its camera image."""
+        tl = self.session.playback.timeline
+        if tl is not None and 0 <= k < len(tl) and tl.servo_index[k] >= 0:
+            self.show_servo_frame(int(tl.servo_index[k]))
 
 
 def _servo_view(session) -> ServoView:
@@ -137,38 +129,74 @@ def _servo_view(session) -> ServoView:
 
 
 def start(session):
-    """Servo from the last successful plan's X_end (the arm moves there first)."""
+    """Servo from the last successful plan's X_end (on the session's job thread)."""
     out = session.outcome
     if out is None or not out.success or not isinstance(session.scene, Scene):
         session.controls.show_message("servo needs a successful plan: press Plan first")
         return None
-    scene = session.scene
-    q0 = np.asarray(out.goal, float)
     seed = int(session.controls.seed.value)
 
     def work(token) -> None:
-        from workbench.robot import UR3, pose_from_xyz_rpy
-        from workbench.servo.loop import servo
-        from workbench.world import ArmWorld
-
-        session.controls.set_status("servoing")
-        robot = UR3(pose_from_xyz_rpy(scene.robot.base_position, scene.robot.base_rpy))
-        world = ArmWorld.from_scene(scene, include_target=False)
-        res = servo(
-            robot, scene, q0, is_valid=world.is_state_valid, rng=np.random.default_rng(seed)
-        )
-        if token.cancelled:
-            return
-        _servo_view(session).load(
-            res.history, f"servo: {res.status.value}, {res.frames} frames, {res.time_s:.2f} s"
-        )
-        session.controls.set_status(res.status.value)
+        servo_now(session, token, out, seed)
 
     return session.jobs.submit(work, label="servo")
 
 
+def servo_now(session, token, out, seed: int):
+    """Servo from `out.goal` (X_end) on the calling (job) thread; the timeline is the timed
+    plan followed by the servo frames. Returns the ServoResult (None if cancelled)."""
+    from workbench.robot import UR3, pose_from_xyz_rpy
+    from workbench.server.playback import Timeline, servo_rows
+    from workbench.servo.loop import servo
+    from workbench.world import ArmWorld
+
+    scene = session.scene
+    session.controls.set_status("servoing", "rendering and detecting every frame")
+    robot = UR3(pose_from_xyz_rpy(scene.robot.base_position, scene.robot.base_rpy))
+    world = ArmWorld.from_scene(scene, include_target=False)
+    res = servo(
+        robot,
+        scene,
+        np.asarray(out.goal, float),
+        is_valid=world.is_state_valid,
+        rng=np.random.default_rng(seed),
+    )
+    if token.cancelled:
+        return None
+    view = _servo_view(session)
+    view.load(res.history, f"servo: {res.status.value}, {res.frames} frames, {res.time_s:.2f} s")
+    plan_rows = out.trajectory if out.trajectory is not None else np.zeros((0, 7))
+    timeline = Timeline.of([("plan", plan_rows), ("servo", servo_rows(res.history))])
+    session.playback.load(timeline, view.on_frame)
+    session.playback.show(len(timeline) - 1)
+    session.controls.set_status(res.status.value, f"{res.frames} frames, {res.time_s:.2f} s")
+    session.last_servo = res
+    return res
+
+
+def pick_timeline(res):
+    """The timeline of a pick: the timed plan, the servo frames, the final straight approach
+    (`PickResult.trajectory` holds them in this order)."""
+    from workbench.server.playback import Timeline
+
+    traj = np.asarray(res.trajectory, float).reshape(-1, 7)
+    n_plan = 0
+    if res.plan is not None and res.plan.trajectory is not None:
+        n_plan = min(len(res.plan.trajectory), len(traj))
+    n_servo = 0 if res.servo is None else min(len(res.servo.history.t), len(traj) - n_plan)
+    return Timeline.of(
+        [
+            ("plan", traj[:n_plan]),
+            ("servo", traj[n_plan : n_plan + n_servo]),
+            ("approach", traj[n_plan + n_servo :]),
+        ]
+    )
+
+
 def start_pick(session):
-    """The whole pick (`workbench.pick.pick`, method vs-irrt) on the session's scene."""
+    """The whole pick (`workbench.pick.pick`, method vs-irrt) on the session's scene: its
+    status (success, or the failure), the start camera image, the perceived world it planned
+    in, the smoothed path, the servo charts and the whole run on the playback timeline."""
     if not isinstance(session.scene, Scene):
         session.controls.show_message("pick needs an arm scene")
         return None
@@ -176,31 +204,49 @@ def start_pick(session):
     seed = int(session.controls.seed.value)
 
     def work(token) -> None:
-        from workbench.pick import pick
+        from workbench.pick import PickOptions, pick
 
-        session.controls.set_status("picking", "perceive, X_end, plan, smooth, execute, servo")
-        res = pick(scene, method="vs-irrt", seed=seed)
+        c = session.controls
+        view = session.view
+        with session.client.atomic():
+            view.clear_plan()
+            view.set_ghost(None)
+            c.set_status("picking", "perceive, X_end, plan, smooth, execute, servo (slow)")
+        res = pick(scene, method="vs-irrt", seed=seed, options=PickOptions())
         if token.cancelled:
             return
-        view = session.view
-        if res.plan is not None:
+        session.last_pick = res
+        sv = _servo_view(session)
+        if res.perception is not None:
+            seen = res.perception
+            sv.show_image(seen.frame.color, seen.detection, "start image (perception)")
+            session.show_perceived_points(seen.points_world)
+        if res.plan is not None and res.plan.success:
             from workbench.server.scene_view import SMOOTHED_PATH
 
             view.draw_path("smoothed", res.plan.smoothed_path, SMOOTHED_PATH)
-        if res.servo is not None:
-            _servo_view(session).load(
-                res.servo.history,
-                f"pick: {res.status}, final error "
-                f"{(res.final_error_m or float('nan')) * 1000:.1f} mm",
-            )
-        session.controls.set_status(res.status)
         err = res.final_error_m
-        session.controls.set_stats(
+        if res.servo is not None:
+            sv.load(
+                res.servo.history,
+                f"servo: {res.servo.status.value}, {len(res.servo.history.t)} frames",
+            )
+        timeline = pick_timeline(res)
+        if len(timeline):
+            session.playback.load(timeline, sv.on_frame)
+            session.playback.show(len(timeline) - 1, image=False)
+        detail = f"final error {err * 1000:.1f} mm" if err is not None else "no final pose reached"
+        c.set_status(res.status, detail)
+        c.set_stats(
             {
                 "pick": res.status,
-                "final error (m)": err,
+                "final error (m)": float("nan") if err is None else err,
+                "estimate error (m)": float("nan")
+                if res.estimate_error_m is None
+                else res.estimate_error_m,
                 "time per pick (s)": res.time_per_pick_s,
                 "planning time (s)": res.planning_time_s,
+                "execution time (s)": res.execution_time_s,
                 "servo time (s)": res.servo_time_s,
             }
         )
