@@ -1,5 +1,6 @@
 """Screenshot of the workbench for the README: starts the server on a free loopback port, opens
-it in /usr/bin/chromium with Playwright, presses Plan (and Servo), closes viser's software-WebGL notice and saves docs/workbench.png.
+it in /usr/bin/chromium with Playwright, presses Plan (and Servo), closes viser's software-WebGL
+notice and saves docs/workbench.png.
 
     .venv/bin/python scripts/screenshot.py [--out docs/workbench.png] [--no-servo]
 """
