@@ -206,3 +206,85 @@ def test_joint_speeds_stay_within_limits(path, f):
 def test_timing_options_validate():
     with pytest.raises(ValueError, match="option speed_factor=1.5"):
         TimingOptions(speed_factor=1.5)
+
+
+# -- dense validation: samples as states, spacing in the checker's norm, reuse on repair --------
+
+
+class CountingFreeSpace(FreeSpace):
+    def __init__(self):
+        self.states = []
+
+    def is_state_valid(self, x):
+        self.states.append(np.array(x))
+        return True
+
+
+@SETTINGS
+@given(paths)
+def test_max_norm_samples_are_within_resolution_in_every_joint(control):
+    res = smooth_bspline(control, FreeSpace(), resolution=0.05, norm="max")
+    gaps = np.max(np.abs(np.diff(res.path, axis=0)), axis=1)
+    assert gaps.max() <= 0.05
+    np.testing.assert_array_equal(res.path[[0, -1]], control[[0, -1]])
+
+
+def test_every_curve_sample_is_checked_once_as_a_state():
+    # motion validity between samples <= resolution apart is their two end states, so the
+    # checker sees each sample once and no motion query
+    ctrl = np.array([[0, 0, 0], [1, 2, 0], [3, 1, 1], [4, 4, 2]], float)
+    chk = CountingFreeSpace()
+    res = smooth_bspline(ctrl, chk, resolution=0.05, norm="max")
+    assert res.state_checks == len(chk.states) == res.path.shape[0]
+    np.testing.assert_array_equal(np.array(chk.states), res.path)
+
+
+def test_max_norm_needs_fewer_samples_than_euclidean_in_6d():
+    # a diagonal move of 1 rad in every joint: Euclidean length sqrt(6), max-norm length 1
+    ctrl = np.array([[0.0] * 6, [0.5] * 6, [1.0] * 6])
+    euc = smooth_bspline(ctrl, FreeSpace(), resolution=0.05, norm="euclidean")
+    mx = smooth_bspline(ctrl, FreeSpace(), resolution=0.05, norm="max")
+    # the straight curve at unit speed: 1 / 0.05 = 20 intervals (+1 for the rounding margin)
+    assert mx.path.shape[0] <= 22
+    assert euc.path.shape[0] >= math.ceil(math.sqrt(6) / 0.05) + 1
+
+
+def test_repair_checks_unchanged_samples_only_once():
+    # a long polyline whose last corner cuts into a box: repairs change the spans near that
+    # corner only; samples elsewhere are bit for bit the same and are not checked again
+    w = PointWorld([-1, -1], [61, 11], box_mins=[[50, 0.2]], box_maxs=[[59.8, 10]], resolution=0.02)
+    poly = np.array([[x, 0] for x in range(0, 61, 5)] + [[60, 5], [60, 10]], float)
+    seen = []
+
+    class Recording:
+        resolution = 0.02
+
+        def is_state_valid(self, x):
+            seen.append(np.array(x).tobytes())
+            return w.is_state_valid(x)
+
+        def is_motion_valid(self, a, b):
+            return w.is_motion_valid(a, b)
+
+    res = smooth_bspline(poly, Recording(), resolution=0.02, max_repairs=10)
+    assert not res.fell_back and res.repairs > 0
+    assert len(seen) == len(set(seen)) == res.state_checks
+    first_round = smooth_bspline(poly, FreeSpace(), resolution=0.02).path.shape[0]
+    # checking every round in full would cost about first_round per round
+    assert res.state_checks < 0.75 * first_round * (res.repairs + 1)
+    assert_path_valid(res.path, w)
+
+
+def test_smooth_path_takes_the_norm_from_the_checker():
+    class MaxNormFree(FreeSpace):
+        resolution_norm = "max"
+
+    path = np.array([[0.0] * 6, [1.0] * 6, [2.0, 1.0, 1.0, 1.0, 1.0, 1.0]])
+    out = smooth_path(path, MaxNormFree(), options=SmoothingOptions(shortcut=False))
+    gaps = np.diff(out.smoothed_path, axis=0)
+    assert np.max(np.abs(gaps)) <= 0.05 < np.linalg.norm(gaps, axis=1).max()
+
+
+def test_smoothing_norm_option_validates():
+    with pytest.raises(ValueError, match="option norm='l1'"):
+        SmoothingOptions(norm="l1")

@@ -15,6 +15,7 @@ import numpy as np
 
 from workbench.planners.space import ValidityChecker
 from workbench.smoothing.bspline import (
+    NORMS,
     BSplineResult,
     bspline_curve,
     clamped_knots,
@@ -35,12 +36,15 @@ from workbench.smoothing.timing import (
 class SmoothingOptions:
     """shortcut / bspline: switch the two stages (interfaces spec `--param shortcut=false`);
     max_repairs: B-spline repair rounds before the fall-back to the shortcut polyline;
-    resolution: sample spacing of the curve (None = the checker's `resolution`)."""
+    resolution: sample spacing of the curve (None = the checker's `resolution`);
+    norm: the norm of that spacing, `max` (largest joint change, as the arm's edge check
+    discretises) or `euclidean`; None = the checker's `resolution_norm`, else `euclidean`."""
 
     shortcut: bool = True
     bspline: bool = True
     max_repairs: int = 8
     resolution: float | None = None
+    norm: str | None = None
 
     def __post_init__(self) -> None:
         for name in ("shortcut", "bspline"):
@@ -56,12 +60,15 @@ class SmoothingOptions:
             raise ValueError(
                 f"option resolution={self.resolution!r} is out of range: allowed (0, inf)"
             )
+        if self.norm is not None and self.norm not in NORMS:
+            raise ValueError(f"option norm={self.norm!r}: allowed {', '.join(NORMS)} or None")
 
 
 @dataclass(frozen=True, kw_only=True)
 class SmoothingResult:
     """raw_path (n, d), shortcut_path (m, d), smoothed_path (k, d) (dense; equals the
-    densified shortcut polyline when fell_back or when the B-spline stage is off)."""
+    densified shortcut polyline when fell_back or when the B-spline stage is off).
+    motion_checks: checker queries, the shortcut's edges plus the curve's sample states."""
 
     raw_path: np.ndarray
     shortcut_path: np.ndarray
@@ -91,6 +98,7 @@ def smooth_path(
         res = getattr(checker, "resolution", None)
     if res is None:
         raise ValueError("resolution: give one, or use a checker with a `resolution` attribute")
+    norm = o.norm or getattr(checker, "resolution_norm", None) or "euclidean"
     t0 = time.perf_counter()
     raw = np.asarray(path, dtype=np.float64)
     counter = [0]
@@ -101,11 +109,11 @@ def smooth_path(
 
     short = greedy_shortcut(raw, motion) if o.shortcut else raw.copy()
     if o.bspline:
-        bs = smooth_bspline(short, checker, resolution=res, max_repairs=o.max_repairs)
+        bs = smooth_bspline(short, checker, resolution=res, max_repairs=o.max_repairs, norm=norm)
         smoothed, fell_back, repairs = bs.path, bs.fell_back, bs.repairs
-        counter[0] += bs.motion_checks
+        counter[0] += bs.state_checks
     else:
-        smoothed, fell_back, repairs = densify_polyline(short, res), False, 0
+        smoothed, fell_back, repairs = densify_polyline(short, res, norm), False, 0
     return SmoothingResult(
         raw_path=raw.copy(),
         shortcut_path=short,

@@ -11,53 +11,95 @@ from scipy.interpolate import BSpline
 
 from workbench.planners.space import ValidityChecker
 
+NORMS = ("euclidean", "max")
+
+
+def _gap(diff: np.ndarray, norm: str) -> np.ndarray:
+    """(n, d) differences -> (n,) their norms: `max` = largest joint change, else Euclidean."""
+    if norm == "max":
+        return np.max(np.abs(diff), axis=1)
+    return np.linalg.norm(diff, axis=1)
+
+
+def chord_parameters(control: np.ndarray) -> np.ndarray:
+    """(p,) chord-length parameters of the control points (p, d) in [0, 1]."""
+    p = control.shape[0]
+    seg = np.linalg.norm(np.diff(control, axis=0), axis=1)
+    total = float(seg.sum())
+    return np.concatenate([[0.0], np.cumsum(seg) / total]) if total > 0 else np.linspace(0, 1, p)
+
+
+def _knots_from(u: np.ndarray, k: int) -> np.ndarray:
+    interior = [float(np.mean(u[j : j + k])) for j in range(1, u.size - k)]
+    return np.concatenate([np.zeros(k + 1), interior, np.ones(k + 1)])
+
 
 def clamped_knots(control: np.ndarray, k: int) -> np.ndarray:
     """Clamped knot vector for control points (p, d) and degree k: k+1 zeros and ones at the
     ends (so the curve starts at P_0 and ends at P_{p-1}), interior knots by de Boor's
     averaging of the chord-length parameters, which spaces them like the control polygon."""
-    p = control.shape[0]
-    seg = np.linalg.norm(np.diff(control, axis=0), axis=1)
-    total = float(seg.sum())
-    u = np.concatenate([[0.0], np.cumsum(seg) / total]) if total > 0 else np.linspace(0, 1, p)
-    interior = [float(np.mean(u[j : j + k])) for j in range(1, p - k)]
-    return np.concatenate([np.zeros(k + 1), interior, np.ones(k + 1)])
+    return _knots_from(chord_parameters(control), k)
 
 
 def bspline_curve(control: np.ndarray, degree: int = 3) -> BSpline:
     """The clamped B-spline (eq. 5, P(t) = sum_i P_i F_{i,k}(t), order k = degree + 1) with
     the given control points (p, d), t in [0, 1]. The degree drops to p - 1 for p <= 3."""
     control = np.asarray(control, dtype=np.float64)
+    return _curve(control, chord_parameters(control), degree)
+
+
+def _curve(control: np.ndarray, u: np.ndarray, degree: int) -> BSpline:
     k = min(degree, control.shape[0] - 1)
-    return BSpline(clamped_knots(control, k), control, k, extrapolate=False)
+    return BSpline(_knots_from(u, k), control, k, extrapolate=False)
 
 
 def dense_samples(
-    curve: BSpline, resolution: float, length_bound: float
+    curve: BSpline, resolution: float, norm: str = "euclidean"
 ) -> tuple[np.ndarray, np.ndarray]:
     """Parameters (m,) and points (m, d) of the curve with consecutive points at most
-    `resolution` apart (Euclidean, hence also in every joint); both ends included.
+    `resolution` apart in `norm` (`max`: no joint changes more; `euclidean`: hence also in
+    every joint); both ends included.
 
-    Starts from a uniform parameter grid as fine as the curve's length bound needs on average
-    and halves only the intervals that are still too long (the parameter speed varies)."""
-    t = np.linspace(0.0, 1.0, max(2, math.ceil(length_bound / resolution) + 1))
+    Each knot span [t_s, t_s+1) gets its own uniform grid, as fine as a bound on the curve's
+    speed there needs: P' is a B-spline whose coefficients d_i = k (P_i+1 - P_i) /
+    (t_i+k+1 - t_i+1) bound it (convex hull), so h max ||d_i|| <= resolution suffices; any
+    interval still too long is halved (rounding). The grid of a span depends on that span's
+    knots and control points alone, so a repair that changes other spans leaves its samples
+    bit for bit the same, and their checks can be reused."""
+    t, c, k = curve.t, curve.c, curve.k
+    n = c.shape[0]
+    width = (t[k + 1 : n + k] - t[1:n])[:, None]
+    # a zero width (repeated control points) belongs to no non-empty span: d_i = 0 there
+    d = np.divide(k * np.diff(c, axis=0), width, out=np.zeros((n - 1, c.shape[1])), where=width > 0)
+    speed = _gap(d, norm)  # (n - 1,)
+    grids = []
+    for s in range(k, n):
+        u0, u1 = float(t[s]), float(t[s + 1])
+        if u1 <= u0:
+            continue
+        bound = float(speed[s - k : s].max())
+        # a hair under the resolution, so that rounding does not push a gap over it
+        m = max(1, math.ceil((u1 - u0) * bound / (resolution * (1.0 - 1e-9))))
+        grids.append(u0 + (u1 - u0) * (np.arange(m) / m))
+    grids.append(np.array([1.0]))
+    u = np.concatenate(grids)
     for _ in range(30):
-        pts = curve(t)
-        pts[0], pts[-1] = curve.c[0], curve.c[-1]  # exact ends (clamped)
-        long = np.flatnonzero(np.linalg.norm(np.diff(pts, axis=0), axis=1) > resolution)
+        pts = curve(u)
+        pts[0], pts[-1] = c[0], c[-1]  # exact ends (clamped)
+        long = np.flatnonzero(_gap(np.diff(pts, axis=0), norm) > resolution)
         if long.size == 0:
             break
-        t = np.sort(np.concatenate([t, 0.5 * (t[long] + t[long + 1])]))
-    return t, pts
+        u = np.sort(np.concatenate([u, 0.5 * (u[long] + u[long + 1])]))
+    return u, pts
 
 
-def densify_polyline(path: np.ndarray, resolution: float) -> np.ndarray:
+def densify_polyline(path: np.ndarray, resolution: float, norm: str = "euclidean") -> np.ndarray:
     """(n, d) -> (m, d): the same polyline with points inserted so that no segment is longer
-    than `resolution`; every input vertex is kept."""
+    than `resolution` (in `norm`); every input vertex is kept."""
     path = np.asarray(path, dtype=np.float64)
     rows = [path[:1]]
     for a, b in zip(path[:-1], path[1:], strict=True):
-        n = max(1, math.ceil(float(np.linalg.norm(b - a)) / resolution))
+        n = max(1, math.ceil(float(_gap((b - a)[None], norm)[0]) / resolution))
         t = (np.arange(1, n + 1) / n)[:, None]
         seg = a + t * (b - a)
         seg[-1] = b  # exact vertex (a + (b - a) can round away from b)
@@ -68,13 +110,14 @@ def densify_polyline(path: np.ndarray, resolution: float) -> np.ndarray:
 @dataclass(frozen=True, kw_only=True)
 class BSplineResult:
     """path (m, d): dense curve samples (or the densified polyline when fell_back);
-    control (p, d): the final control points; repairs: repair rounds used."""
+    control (p, d): the final control points; repairs: repair rounds used;
+    state_checks: curve samples checked (each sample once, over all rounds)."""
 
     path: np.ndarray
     control: np.ndarray
     fell_back: bool
     repairs: int
-    motion_checks: int
+    state_checks: int
 
 
 def _offending_spans(curve: BSpline, t: np.ndarray, bad_segments: np.ndarray) -> set[int]:
@@ -95,58 +138,78 @@ def smooth_bspline(
     *,
     resolution: float,
     max_repairs: int = 8,
+    norm: str = "euclidean",
 ) -> BSplineResult:
     """Smooth the (shortcut) polyline `control` (p, d) with a clamped cubic B-spline.
 
     [decision] (algorithm.md 3.2): the curve is sampled at `resolution` and every sample
-    segment is checked. Where it collides, control points are inserted on the polyline (the
-    midpoints of the polygon segments whose control points influence the offending knot
-    span), which pulls the curve towards the polyline, known to be free; after `max_repairs`
-    rounds the densified polyline is returned with fell_back=True. Every inserted point lies
-    on the polyline, so the control polygon keeps its length and per-joint variation, and the
-    curve's are never larger (variation diminishing property of B-splines).
+    segment is checked. Consecutive samples are at most `resolution` apart in `norm`, the norm
+    of the checker's own edge discretisation (`max` for the arm: no joint moves more than
+    `resolution` between checks), so the motion between two samples is exactly its two end
+    states and the samples are checked as states, each once: that is the motion check of
+    every segment without its per-edge overhead. Where it collides, control points are
+    inserted on the polyline (the midpoints of the polygon segments whose control points
+    influence the offending knot span), which pulls the curve towards the polyline, known to
+    be free; after `max_repairs` rounds the densified polyline is returned with
+    fell_back=True. Every inserted point lies on the polyline, so the control polygon keeps
+    its length and per-joint variation, and the curve's are never larger (variation
+    diminishing property of B-splines). A midpoint's chord parameter is the mean of its
+    neighbours' (exactly so in exact arithmetic), so the other knots and spans stay bit for
+    bit the same and only the changed spans' samples are checked again.
     """
+    if norm not in NORMS:
+        raise ValueError(f"norm={norm!r}: allowed {', '.join(NORMS)}")
     control = np.asarray(control, dtype=np.float64)
-    checks = 0
     if control.shape[0] <= 2:
         return BSplineResult(
-            path=densify_polyline(control, resolution),
+            path=densify_polyline(control, resolution, norm),
             control=control.copy(),
             fell_back=False,
             repairs=0,
-            motion_checks=0,
+            state_checks=0,
         )
-    length = float(np.linalg.norm(np.diff(control, axis=0), axis=1).sum())
     ctrl = control.copy()
+    u_ctrl = chord_parameters(ctrl)
+    known: dict[bytes, bool] = {}  # validity of every sample checked so far
     for repair in range(max_repairs + 1):
-        curve = bspline_curve(ctrl)
-        t, pts = dense_samples(curve, resolution, length)
-        bad = []
-        for i in range(pts.shape[0] - 1):
-            checks += 1
-            if not checker.is_motion_valid(pts[i], pts[i + 1]):
-                bad.append(i)
-        if not bad:
+        curve = _curve(ctrl, u_ctrl, 3)
+        t, pts = dense_samples(curve, resolution, norm)
+        bad_points = []
+        for i in range(pts.shape[0]):
+            key = pts[i].tobytes()
+            ok = known.get(key)
+            if ok is None:
+                ok = known[key] = bool(checker.is_state_valid(pts[i]))
+            if not ok:
+                bad_points.append(i)
+                if repair == max_repairs:
+                    break  # falling back: one collision is enough
+        if not bad_points:
             return BSplineResult(
-                path=pts, control=ctrl, fell_back=False, repairs=repair, motion_checks=checks
+                path=pts, control=ctrl, fell_back=False, repairs=repair, state_checks=len(known)
             )
         if repair == max_repairs:
             break
+        last = pts.shape[0] - 2  # segments (i, i+1) touching a colliding sample
+        bad = sorted({j for i in bad_points for j in (i - 1, i) if 0 <= j <= last})
         k = curve.k
         refine: set[int] = set()  # polygon segments (j, j+1) to split
         for s in _offending_spans(curve, t, np.asarray(bad)):
             refine.update(range(max(s - k, 0), min(s, ctrl.shape[0] - 2) + 1))
-        rows = []
+        rows, us = [], []
         for j in range(ctrl.shape[0] - 1):
             rows.append(ctrl[j])
+            us.append(u_ctrl[j])
             if j in refine:
                 rows.append(0.5 * (ctrl[j] + ctrl[j + 1]))
+                us.append(0.5 * (u_ctrl[j] + u_ctrl[j + 1]))
         rows.append(ctrl[-1])
-        ctrl = np.array(rows)
+        us.append(u_ctrl[-1])
+        ctrl, u_ctrl = np.array(rows), np.array(us)
     return BSplineResult(
-        path=densify_polyline(control, resolution),
+        path=densify_polyline(control, resolution, norm),
         control=ctrl,
         fell_back=True,
         repairs=max_repairs,
-        motion_checks=checks,
+        state_checks=len(known),
     )
