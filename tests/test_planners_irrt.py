@@ -19,6 +19,7 @@ from workbench.planners import (
 from workbench.planners._core import Nodes
 from workbench.planners.irrt import _SampleStream
 from workbench.planners.space import Space
+from workbench.world.points import PointWorld
 
 # eq. 4 with D = 100, lambda = 1.25, theta = 2: lambda^theta = 1.5625
 # alpha = 10: beta = 100 / 15.625 = 6.4, ln(7.4) = 2.00148000021, P = 0.05 + 0.45 / 2.00148
@@ -193,3 +194,60 @@ def test_goal_sample_share_matches_p_goal():
     )
     n = res.stats.samples
     assert abs(res.stats.goal_samples - 0.1 * n) <= 4 * math.sqrt(n * 0.09)
+
+
+def test_fixed_steering_lands_past_a_near_sample_by_the_full_step():
+    # free 100 x 100 box, start (50, 50), goal (90, 50), step 5: the first node is at exactly
+    # `step` from the start whatever the sample, as the paper's fixed step says
+    free = PointWorld([0, 0], [100, 100], resolution=0.5)
+    res = make_planner("irrt", step=5.0, steer="fixed", max_iterations=1).plan(
+        free.space, free, np.array([50.0, 50.0]), np.array([90.0, 50.0]), np.random.default_rng(0)
+    )
+    assert res.tree.nodes.shape[0] == 2
+    assert np.linalg.norm(res.tree.nodes[1] - res.tree.nodes[0]) == pytest.approx(5.0)
+
+
+def test_density_reduction_rejects_with_the_papers_fixed_step():
+    # with X_new past X_rand (fixed step) another node can be nearer X_new than X_near: the
+    # rule of section 2.3 then fires (Fig. 5b), unlike with clamped steering (test above)
+    w = maze_2d()
+    res = make_planner("irrt", step=5.0, steer="fixed").plan(
+        w.space, w, MAZE_START, MAZE_GOAL, np.random.default_rng(2)
+    )
+    assert_valid_plan(res, w, MAZE_START, MAZE_GOAL)
+    assert res.stats.density_rejected > 0
+
+
+def test_density_reduction_never_fires_with_clamped_steering_seeds():
+    w = maze_2d()
+    for seed in range(3):
+        res = make_planner("irrt", step=5.0, steer="clamped").plan(
+            w.space, w, MAZE_START, MAZE_GOAL, np.random.default_rng(seed)
+        )
+        assert res.success and res.stats.density_rejected == 0
+
+
+def test_an_edge_found_colliding_is_not_checked_again():
+    # the goal is sampled 10 % of the time; while its nearest node is unchanged the same
+    # X_near -> X_new edge would be checked again: it is remembered instead (still alpha += 1)
+    w = maze_2d()
+    failed: list[bytes] = []
+
+    class Recording:
+        def is_state_valid(self, x):
+            return w.is_state_valid(x)
+
+        def is_motion_valid(self, a, b):
+            ok = w.is_motion_valid(a, b)
+            if not ok:
+                failed.append(np.concatenate([a, b]).tobytes())
+            return ok
+
+    res = make_planner("irrt", step=5.0).plan(
+        w.space, Recording(), MAZE_START, MAZE_GOAL, np.random.default_rng(0)
+    )
+    assert res.success
+    assert len(failed) == len(set(failed))
+    # every colliding sample is still counted, so there are more than edges found colliding
+    # (which also include the failed goal connections, not counted in alpha)
+    assert res.stats.colliding_samples > len(failed)

@@ -35,6 +35,16 @@ def test_bad_irrt_options_raise_naming_the_option(kwargs, name):
         IRRTOptions(**kwargs)
 
 
+def test_bad_steer_raises_naming_the_allowed_values():
+    with pytest.raises(ValueError, match=r"option steer='exact'.*'clamped' or 'fixed'"):
+        IRRTOptions(steer="exact")
+
+
+def test_steer_parses_from_params():
+    assert options_from_params("irrt", {"steer": "fixed"}).steer == "fixed"
+    assert IRRTOptions().steer == "clamped"  # algorithm.md 2.3 binds the default
+
+
 def test_bad_mode_raises():
     with pytest.raises(ValueError, match="option mode='best'"):
         RRTStarOptions(mode="best")

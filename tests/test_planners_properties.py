@@ -4,11 +4,13 @@ gives the same result bit for bit."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from planning_checks import assert_same_result, assert_valid_plan
 
 from workbench.planners import PLANNERS, Status, make_planner
+from workbench.planners._core import Nodes
 from workbench.world.points import PointWorld
 
 SETTINGS = settings(
@@ -70,3 +72,25 @@ def test_tree_edges_are_collision_free():
     )
     for a, b in res.tree.edges():
         assert world.is_motion_valid(a, b)
+
+
+@settings(max_examples=30, derandomize=True, deadline=None)
+@given(st.integers(1, 3000), st.integers(0, 2**31), st.booleans())
+def test_nearest_agrees_with_the_plain_scan(n, seed, weighted):
+    # the screened query must return the node (and distance) of the exact ||y - q||^2 scan,
+    # across array growth, with and without metric weights; duplicates test the tie rule
+    rng = np.random.default_rng(seed)
+    d = 6
+    w = rng.uniform(0.5, 2.0, d) if weighted else np.ones(d)
+    t = Nodes(d, w, capacity=4)
+    pts = rng.uniform(-2 * np.pi, 2 * np.pi, (n, d))
+    pts[n // 2 :: 7] = pts[0]  # exact duplicates of node 0
+    for k, x in enumerate(pts):
+        t.add(x, k - 1, 0.0, k)
+    queries = np.vstack([rng.uniform(-7, 7, (20, d)), pts[:3], pts[:1] + 1e-9])
+    for q in queries:
+        diff = (pts - q) * w
+        d2 = np.einsum("ij,ij->i", diff, diff)
+        i, dist = t.nearest(q)
+        assert i == int(np.argmin(d2))
+        assert dist == pytest.approx(np.sqrt(d2.min()), rel=1e-12, abs=1e-15)

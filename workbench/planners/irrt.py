@@ -1,7 +1,8 @@
 """The paper's improved RRT (IRRT), algorithm.md section 2 (paper section 2.2-2.3).
 
 Per iteration: three-way sampling (eqs. 1-2) with the adaptive outside-probability (eqs. 3-4),
-steering by a fixed step, the density reduction of section 2.3, and a direct goal connection.
+steering (clamped to X_rand as algorithm.md 2.3 writes it, or the paper's fixed step: option
+`steer`), the density reduction of section 2.3, and a direct goal connection.
 Each component is switchable through `IRRTOptions` for ablations.
 """
 
@@ -66,12 +67,19 @@ class IRRT(Planner):
             ell = irrt_ellipsoid(start, goal, o.gamma, space.weights)
         stream = _SampleStream(rng, space, ell, o.outside_rejections)
         p_out = o.p_min if o.adaptive else o.p_out
+        p_out_alpha = 0  # alpha for which p_out was computed (eq. 4 changes only with alpha)
         trace = run.p_out_trace
+        fixed_step = o.steer == "fixed"
+        # The goal is sampled over and over (1 - p_goal of the draws): while its nearest node
+        # stays the same, X_new and its edge are the same too, so an edge found colliding is not
+        # checked again (it still counts as a colliding sample, alpha += 1).
+        goal_blocked = -1
 
         while run.budget_left() and not run.timed_out():
-            if o.adaptive:
+            if o.adaptive and run.colliding != p_out_alpha:
+                p_out_alpha = run.colliding
                 p_out = adaptive_p_out(
-                    run.colliding,
+                    p_out_alpha,
                     dist_sg,
                     p_min=o.p_min,
                     p_max=o.p_max,
@@ -82,7 +90,8 @@ class IRRT(Planner):
             trace.append(p_out)
             p = stream.uniform01()
             # three-way sampling, algorithm.md 2.1 (eq. 2)
-            if p > o.p_goal:
+            is_goal = p > o.p_goal
+            if is_goal:
                 x_rand = goal
                 run.goal_samples += 1
             elif ell is not None and p > p_out:
@@ -94,7 +103,10 @@ class IRRT(Planner):
             near, d = tree.nearest(x_rand)
             if d > 0.0:
                 x_near = tree.x[near]
-                x_new = steer(x_near, x_rand, d, step)
+                if fixed_step:
+                    x_new = x_near + (step / d) * (x_rand - x_near)  # the paper's fixed step
+                else:
+                    x_new = steer(x_near, x_rand, d, step)
                 # the motion check includes both endpoints, so it also checks X_new itself
                 if (
                     o.density_before_collision
@@ -102,7 +114,9 @@ class IRRT(Planner):
                     and not density_accepts(tree, near, x_new)
                 ):
                     run.density_rejected += 1
-                elif not chk.motion(x_near, x_new):
+                elif (is_goal and near == goal_blocked) or not chk.motion(x_near, x_new):
+                    if is_goal:
+                        goal_blocked = near
                     run.record_collision(x_new)  # alpha += 1 (eq. 4)
                 elif (
                     o.density_reduction

@@ -11,6 +11,8 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+STEER_MODES = ("clamped", "fixed")  # IRRT steering: algorithm.md 2.3 / the paper's fixed step
+
 
 def _check(name: str, value: Any, ok: bool, allowed: str) -> None:
     if not ok:
@@ -136,6 +138,14 @@ class IRRTOptions(PlannerOptions):
     outside_rejections: draws inside the ellipsoid rejected before accepting one (2.1: 100).
     density_before_collision: run the density test before the collision test (saves checks
     when checks are dear; off = the spec's order, which counts a colliding X_new in alpha).
+    steer: `clamped` (default, algorithm.md 2.3, which binds: X_new = X_near + min(step,
+    ||X_rand - X_near||) u) or `fixed` (the paper's section 2.3 and Fig. 5, whose fixed step
+    "may put the new node inside the tree": X_new = X_near + step u always, past X_rand when
+    X_rand is nearer than the step; X_new may then leave the bounds, and is rejected as
+    invalid). The density reduction can only fire with `fixed`: with `clamped`, X_new lies on
+    the segment X_near -> X_rand at distance s <= R = ||X_rand - X_near|| from X_near, and X_near
+    is nearest X_rand, so every node y has ||y - X_new|| >= ||y - X_rand|| - (R - s) >= s =
+    ||X_near - X_new|| (triangle inequality): X_near stays the nearest node and none is rejected.
     """
 
     gamma: float = 0.5
@@ -151,6 +161,7 @@ class IRRTOptions(PlannerOptions):
     density_reduction: bool = True
     outside_rejections: int = 100
     density_before_collision: bool = False
+    steer: str = "clamped"
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -187,3 +198,4 @@ class IRRTOptions(PlannerOptions):
         _count("outside_rejections", self.outside_rejections, optional=False)
         for name in ("ellipsoid", "adaptive", "density_reduction", "density_before_collision"):
             _check(name, getattr(self, name), isinstance(getattr(self, name), bool), "true/false")
+        _check("steer", self.steer, self.steer in STEER_MODES, "'clamped' or 'fixed'")
