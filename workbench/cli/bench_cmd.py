@@ -52,6 +52,16 @@ def add_parser(subparsers) -> None:
                 default=None,
                 help="sample budget of the `budget` mode (2000)",
             )
+        if name == "harvest":
+            q.add_argument(
+                "--jobs", type=int, default=2, help="trials run in this many processes (2)"
+            )
+            q.add_argument(
+                "--methods",
+                nargs="+",
+                default=None,
+                help="methods to run (default: rrt rrt-star-connect informed-rrt-star vs-irrt)",
+            )
         if name == "peers":  # the peers engineer's options (workbench.bench.peers)
             q.add_argument(
                 "--mode",
