@@ -295,3 +295,58 @@ def test_a_start_in_collision_names_the_pair_and_paints_those_links(tab):
     assert hidden == links & {
         m.name.rsplit("/", 1)[-1].rsplit("_", 1)[0] for m in view.urdf._meshes
     }
+
+
+def _small_camera(scene):
+    """The scene with a 160 x 120 camera of the same field of view (cheap ray-cast frames)."""
+    from dataclasses import replace
+
+    from workbench.scene.model import Camera
+
+    c = scene.intrinsics
+    k = 160 / c.width
+    cam = Camera(
+        width=160,
+        height=120,
+        fx=c.fx * k,
+        fy=c.fy * k,
+        cx=c.cx * k,
+        cy=c.cy * k,
+        d_min=c.d_min,
+        d_max=c.d_max,
+    )
+    return replace(scene, camera=cam)
+
+
+def _read_viser_file(data: bytes) -> dict:
+    """Decode a .viser recording: 8-byte size, then zstd of (8-byte msgpack length, msgpack
+    `{durationSeconds, messages: [(t, message)], viserVersion, ...}`, raw buffers)."""
+    size = int.from_bytes(data[:8], "little")
+    inner = zstandard.ZstdDecompressor().decompress(data[8:], max_output_size=size)
+    n = int.from_bytes(inner[:8], "little")
+    return msgspec.msgpack.decode(inner[8 : 8 + n])
+
+
+def test_record_writes_a_replay_of_the_plan_and_the_servo(tmp_path):
+    from workbench.server.app import default_scene
+
+    wb = Workbench(
+        host="127.0.0.1",
+        port=_free_port(),
+        scene=_small_camera(default_scene()),
+        out_dir=tmp_path,
+    )
+    client = StubClient(wb.server.get_port())
+    try:
+        (session,) = wb.wait_for_sessions(1)
+        _press(client, session, session.controls.buttons["Record"], "record")
+        (path,) = session.exported
+        assert path.suffix == ".viser" and path.parent == tmp_path
+        assert wait_until(lambda: path.name in client.downloads())
+        doc = _read_viser_file(path.read_bytes())
+        assert doc["viserVersion"] == viser.__version__ and doc["durationSeconds"] > 1.0
+        names = {m.get("name") for _t, m in doc["messages"]}
+        assert {"/plan/smoothed", "/plan/camera_trail", "/robot"} <= names
+    finally:
+        client.close()
+        wb.stop()

@@ -198,32 +198,17 @@ def test_demo_tour_runs_every_caption_to_the_servo_view(browser, small_camera_wo
     page.close()
 
 
-def test_playback_buttons_pause_and_step(browser, small_camera_workbench):
-    page, session = open_page(browser, small_camera_workbench)
-    _plan_and_wait(page, session)
-    session.playback.speed.value = "0.25x"
-    page.get_by_role("button", name="Animate").click()
-    assert wait_until(lambda: session.playback.playing)
-    page.get_by_role("button", name="Pause").click()
-    assert wait_until(lambda: not session.playback.playing)
-    k = session.playback.index
-    assert k < len(session.playback.timeline) - 1
-    page.get_by_role("button", name="Step").click()
-    assert wait_until(lambda: session.playback.index == k + 1)
-    page.close()
+def test_save_scene_button_downloads_the_scene_file(browser, workbench):
+    from workbench.scene import scene_from_dict
 
-
-def test_export_button_downloads_the_result(browser, workbench):
     page, session = open_page(browser, workbench)
-    _plan_and_wait(page, session)
     with page.expect_download(timeout=WAIT_MS) as info:
-        page.get_by_role("button", name="Export").click()
+        page.get_by_role("button", name="Save scene").click()
     download = info.value
-    assert download.suggested_filename.endswith("-result.json")
+    assert download.suggested_filename == session.exported[0].name
     import json
 
-    doc = json.loads(open(download.path()).read())
-    assert doc["status"] == "success"
-    assert wait_until(lambda: len(session.exported) == 2)
-    page.get_by_text(str(session.exported[0].parent)).wait_for(timeout=WAIT_MS)
+    with open(download.path()) as f:
+        assert scene_from_dict(json.load(f)) == session.scene
+    page.get_by_text(f"scene saved to {session.exported[0]}").wait_for(timeout=WAIT_MS)
     page.close()

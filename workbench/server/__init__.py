@@ -7,9 +7,14 @@ other. `serve --scene FILE` only sets the scene every new tab starts from; a rel
 new client and starts again from it. Only the recording (`Record`, `workbench record`) draws into
 the server-wide scene, on a server of its own, since viser's serializer records that scope.
 
+Files: Save scene, Export and Record write into the server's output directory
+(`serve --out-dir`, default `./workbench-output`), named in the page, and also send each file to
+the browser as a download.
+
 Modules: `app` (server, sessions), `scene_view` (3-D drawing), `controls` (the panel), `jobs`
-(one job per client, latest wins), `backend` (the door to the planning API), `servo_view`,
-`recording` (.viser replays), `tour` (the teaching demo).
+(one job per client, latest wins), `backend` (the door to the planning API), `servo_view`
+(camera image, charts, Servo and Pick), `playback` (the timeline player), `recording` (.viser
+replays), `tour` (the teaching demo).
 """
 
 from workbench.server.app import Session, Workbench

@@ -3,8 +3,10 @@
 Labels are part of the interface (users and the browser tests find controls by their visible
 text): sliders `gamma`, `lambda`, `P_goal`, `P_min`, `P_max`, `step`, numbers `iterations`,
 `seed`; buttons `Plan`, `Animate`, `Servo`, `Pick`, `Random scene`, `Save scene`, `Export`,
-`Record`, `Demo`; the upload button `Load scene`. The status line is markdown reading
-`status: <status>`.
+`Record`, `Demo`, `Compare A/B` (with dropdowns `planner A`, `planner B`); the upload button
+`Load scene`; the checkbox `show perceived world`. The status line is markdown reading
+`status: <status>`. The `Playback` folder (`Play`, `Pause`, `Step`, `speed`, `loop`,
+`timeline`) belongs to `workbench.server.playback`.
 
 `Controls` only builds widgets and reads them back (`params()`); what the buttons do is wired by
 the session (`workbench.server.app`).
