@@ -350,3 +350,10 @@ def test_record_writes_a_replay_of_the_plan_and_the_servo(tmp_path):
     finally:
         client.close()
         wb.stop()
+
+
+def test_colliding_pairs_are_named_once_each(tab):
+    _client, session = tab
+    session.controls.set_start_configuration(_colliding_start(session))
+    out = _planned(session)
+    assert len(out.colliding_links) == len(set(out.colliding_links)) > 0

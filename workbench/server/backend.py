@@ -151,6 +151,7 @@ def run_plan(
         colliding = res.world.colliding_links(res.start)
     elif res.status == "goal_in_collision" and res.world is not None and res.goal is not None:
         colliding = res.world.colliding_links(res.goal)
+    colliding = list(dict.fromkeys(colliding))  # one entry per (link, obstacle)
     return Outcome(
         status=res.status,
         planner=planner,
