@@ -318,10 +318,16 @@ class RGBDCamera:
 
     # -- the frame ---------------------------------------------------------------------------
     def render(
-        self, scene: Scene, oMc: np.ndarray, rng: np.random.Generator | None = None
+        self,
+        scene: Scene,
+        oMc: np.ndarray,
+        rng: np.random.Generator | None = None,
+        roi: tuple[int, int, int, int] | None = None,
     ) -> Frame:
         """Render `scene` seen from the optical-frame pose `oMc` (4, 4). `rng` draws the depth
-        noise; None renders noise-free depth."""
+        noise; None renders noise-free depth. `roi` (row0, row1, col0, col1): cast rays only
+        there (the rest stays background, no depth): a servo loop that only needs the
+        neighbourhood of the fruit renders several times faster."""
         cam, opt = self.camera, self.options
         oMc = np.asarray(oMc, dtype=np.float64)
         cRo = oMc[:3, :3].T
@@ -337,6 +343,15 @@ class RGBDCamera:
         color[:] = opt.background_bgr
 
         def draw(crop, hit, label: int, bgr) -> None:
+            if crop is not None and roi is not None:
+                crop = (
+                    max(crop[0], roi[0]),
+                    min(crop[1], roi[1]),
+                    max(crop[2], roi[2]),
+                    min(crop[3], roi[3]),
+                )
+                if crop[1] <= crop[0] or crop[3] <= crop[2]:
+                    crop = None
             if crop is None:
                 return
             t, normal = hit(crop)

@@ -57,7 +57,9 @@ class PickFailure(enum.Enum):
 class PickOptions:
     """world: the planner's world ("perceived": octree from the start image; "true").
     success_tol_m: final TCP error for a successful pick. approach_speed: open-loop approach
-    speed (m/s). servo: the loop's options (d_bar is set to the camera-to-TCP distance)."""
+    speed (m/s). servo: the loop's options (d_bar is set where the fruit still fits the image);
+    by default it renders only the fruit's neighbourhood after the first frame, which gives the
+    same trajectory several times faster."""
 
     world: str = "true"
     margin: float = 0.005
@@ -67,7 +69,7 @@ class PickOptions:
     voxel: float = 0.02
     resolution: float = DEFAULT_RESOLUTION
     errors: ErrorModel = field(default_factory=ErrorModel)
-    servo: LoopOptions = field(default_factory=LoopOptions)
+    servo: LoopOptions = field(default_factory=lambda: LoopOptions(roi_margin=1.0))
 
     def __post_init__(self) -> None:
         if self.world not in ("perceived", "true"):

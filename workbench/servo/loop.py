@@ -58,7 +58,9 @@ class LoopOptions:
     `damping`: the damped-least-squares lambda (rad/s per m/s scale) that keeps qdot bounded
     near singularities. `max_lost_frames`: frames without a detection tolerated (the arm holds
     still) before FRUIT_LOST. `fruit_radius_m`: the nominal fruit radius for the radius-based
-    depth; None takes the scene target's radius."""
+    depth; None takes the scene target's radius. `roi_margin`: after the first detection,
+    render only the fruit's neighbourhood (its radius times 1 + roi_margin on every side);
+    None renders whole frames (the workbench's camera view)."""
 
     rate_hz: float = 30.0
     timeout_s: float = 20.0
@@ -69,6 +71,7 @@ class LoopOptions:
     fruit_radius_m: float | None = None
     controller: ControllerOptions = field(default_factory=ControllerOptions)
     detect: DetectOptions = field(default_factory=DetectOptions)
+    roi_margin: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("rate_hz", "timeout_s", "tol_px", "tol_depth_m"):
@@ -79,6 +82,10 @@ class LoopOptions:
             raise ValueError(f"damping = {self.damping!r}: must be a finite number >= 0")
         if self.max_lost_frames < 0:
             raise ValueError(f"max_lost_frames = {self.max_lost_frames!r}: must be >= 0")
+        if self.roi_margin is not None and not (
+            math.isfinite(self.roi_margin) and self.roi_margin >= 0
+        ):
+            raise ValueError(f"roi_margin = {self.roi_margin!r}: must be a number >= 0 or None")
         if self.fruit_radius_m is not None and not self.fruit_radius_m > 0:
             raise ValueError(f"fruit_radius_m = {self.fruit_radius_m!r}: must be > 0 or None")
 
@@ -111,6 +118,21 @@ class ServoResult:
     @property
     def success(self) -> bool:
         return self.status is ServoStatus.CONVERGED
+
+
+def _roi(det, camera, margin: float | None) -> tuple[int, int, int, int] | None:
+    """The image region around the last detection, grown by `margin` times its radius on
+    every side (None: the whole image, also before the first detection)."""
+    if margin is None or det is None or det.radius_px is None:
+        return None
+    half = (1.0 + margin) * det.radius_px + 8.0
+    u, v = det.uv
+    return (
+        max(0, int(v - half)),
+        min(camera.height, int(math.ceil(v + half))),
+        max(0, int(u - half)),
+        min(camera.width, int(math.ceil(u + half))),
+    )
 
 
 def joint_velocity(
@@ -150,12 +172,14 @@ def servo(
     }
     lost = 0
     last_uv = None
+    last_det = None
     status = ServoStatus.TIMEOUT
     k = 0
     for k in range(n_max + 1):
         oMc = robot.frame_pose(q, CAMERA_FRAME)
-        frame = cam.render(scene, oMc, rng)
+        frame = cam.render(scene, oMc, rng, roi=_roi(last_det, K, opt.roi_margin))
         det = detect_fruit(frame.color, frame.depth, K, opt.detect, hint_uv=last_uv)
+        last_det = det if det.found else None
         v = np.zeros(3)
         qdot = np.zeros(len(q))
         if det.found:

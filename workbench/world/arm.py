@@ -40,6 +40,8 @@ class ArmWorld:
     Not thread-safe (pinocchio data are shared): give each thread its own world (`copy()`).
     """
 
+    resolution_norm = "max"  # edges are discretised by the largest joint change (smoothing)
+
     def __init__(
         self,
         robot: UR3,
