@@ -151,3 +151,17 @@ def test_perceived_world_keeps_static_boxes_and_drops_true_obstacles():
     )
     world = ArmWorld.from_scene(scene).with_octree(np.array([[2.0, 2.0, 2.0]]), voxel=0.02)
     assert [o.name for o in world.obstacles] == ["boxes[0]", "octree"]
+
+
+@pytest.mark.parametrize(
+    "x, margin, collides", [(0.06, 0.0, False), (0.06, 0.01, True), (0.065, 0.01, False)]
+)
+def test_margin_keeps_the_arm_clear_of_obstacles(x, margin, collides):
+    # Gap between the upper-arm tube and the ball: x - 0.033 - 0.02 = 7 mm at x = 0.06.
+    world = ArmWorld(UR3(), [ball_at(x)], margin=margin)
+    assert world.is_state_valid(UPRIGHT) is (not collides)
+
+
+def test_margin_does_not_apply_to_self_collision():
+    # The upright arm's self-collision pairs are closer than 2 cm somewhere; still valid.
+    assert ArmWorld(UR3(), [], margin=0.02).is_state_valid(UPRIGHT)
