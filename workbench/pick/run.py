@@ -32,6 +32,7 @@ from workbench.scene.model import Scene
 from workbench.servo.loop import LoopOptions, ServoResult, ServoStatus, servo
 from workbench.smoothing import SmoothingOptions, TimingOptions
 from workbench.world.arm import DEFAULT_RESOLUTION, ArmWorld
+from workbench.world.shapes import scene_obstacles
 
 METHODS = (
     "vs-irrt",
@@ -43,6 +44,9 @@ METHODS = (
     "informed-rrt-star",
 )
 APPROACH_STEP_M = 0.005
+# Around the start (where the arm stands, known free) no clearance is asked: 0.1 rad of every
+# joint, so that a start nearer an obstacle than the margins can still leave.
+EXEMPT_RADIUS = 0.1
 
 
 class PickFailure(enum.Enum):
@@ -55,14 +59,20 @@ class PickFailure(enum.Enum):
 
 @dataclass(frozen=True, kw_only=True)
 class PickOptions:
-    """world: the planner's world ("perceived": octree from the start image; "true").
-    success_tol_m: final TCP error for a successful pick. approach_speed: open-loop approach
-    speed (m/s). servo: the loop's options (d_bar is set where the fruit still fits the image);
-    by default it renders only the fruit's neighbourhood after the first frame, which gives the
-    same trajectory several times faster."""
+    """world: the planner's world ("true": the scene's obstacles, known as a robot cell knows
+    its geometry, with the target where vision puts it; "perceived": the octree of the start
+    image, which cannot see what the fruit and leaves hide). margin / self_margin (m):
+    clearance the planner keeps from obstacles / between the arm's own links, absorbing the
+    joint error (not asked within 0.1 rad of the start). endpoint_tries: fresh X_end samples
+    when the planner exhausts its budget. success_tol_m: final TCP error for a successful
+    pick. approach_speed: open-loop approach speed (m/s). servo: the loop's options (d_bar is
+    set where the fruit still fits the image); by default it renders only the fruit's
+    neighbourhood after the first frame, which gives the same trajectory several times faster.
+    """
 
     world: str = "true"
     margin: float = 0.005
+    self_margin: float = 0.003
     endpoint_tries: int = 3
     success_tol_m: float = 0.01
     approach_speed: float = 0.05
@@ -76,8 +86,10 @@ class PickOptions:
             raise ValueError(f"world: {self.world!r} is not one of 'perceived', 'true'")
         if not (isinstance(self.endpoint_tries, int) and self.endpoint_tries >= 1):
             raise ValueError(f"endpoint_tries: {self.endpoint_tries!r} must be an integer >= 1")
-        if not (isinstance(self.margin, int | float) and self.margin >= 0):
-            raise ValueError(f"margin: {self.margin!r} must be a number >= 0 (m)")
+        for name in ("margin", "self_margin"):
+            value = getattr(self, name)
+            if not (isinstance(value, int | float) and value >= 0):
+                raise ValueError(f"{name}: {value!r} must be a number >= 0 (m)")
         for name in ("success_tol_m", "approach_speed", "voxel", "resolution"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and np.isfinite(value) and value > 0):
@@ -161,7 +173,14 @@ def pick(
     true_center = np.asarray(scene.target.center, dtype=float)
     q0 = np.asarray(scene.robot.start, dtype=float)
     noise_rng = rng if opt.errors.depth_noise else None
-    trial = _Trial(method=method, seed=seed, arm=arm, judge=judge, true_center=true_center)
+    trial = _Trial(
+        method=method,
+        seed=seed,
+        arm=arm,
+        judge=judge,
+        true_center=true_center,
+        tolerance=opt.success_tol_m,
+    )
 
     # 1. Perceive from the start; the estimate places what is seen with the believed pose.
     seen = perceive(
@@ -174,7 +193,15 @@ def pick(
     if seen.fruit_center is None:
         return trial.failed(PickFailure.FRUIT_LOST, perception=seen, errors=errors)
     estimated = scene.with_target(tuple(seen.fruit_center))
-    world = ArmWorld.from_scene(estimated, robot, resolution=opt.resolution, margin=opt.margin)
+    world = ArmWorld(
+        robot,
+        scene_obstacles(estimated),
+        resolution=opt.resolution,
+        margin=opt.margin,
+        self_margin=opt.self_margin,
+        exempt=q0,
+        exempt_radius=EXEMPT_RADIUS,
+    )
     if opt.world == "perceived":
         world = world.with_octree(seen.points_world, voxel=opt.voxel)
 
@@ -377,6 +404,7 @@ class _Trial:
     arm: TrueArm
     judge: ArmWorld
     true_center: np.ndarray
+    tolerance: float = 0.01
     plan: PlanResult | None = None
     planning_time: float = 0.0
     perception: Perception | None = None
@@ -426,7 +454,7 @@ class _Trial:
     def judged(self, q_final: np.ndarray, execution: np.ndarray, **kw: Any) -> PickResult:
         tcp = self.arm.frame_pose(q_final, TCP)[:3, 3]
         error = float(np.linalg.norm(tcp - self.true_center))
-        ok = error <= 0.01
+        ok = error <= self.tolerance
         return self._result(
             success=ok,
             failure=None if ok else PickFailure.MISSED_FRUIT.value,

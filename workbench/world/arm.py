@@ -50,12 +50,24 @@ class ArmWorld:
         resolution: float = DEFAULT_RESOLUTION,
         self_collision: bool = True,
         margin: float = 0.0,
+        self_margin: float = 0.0,
+        exempt: np.ndarray | None = None,
+        exempt_radius: float = 0.0,
     ) -> None:
+        """margin / self_margin (m): clearance kept from the world / between the arm's own
+        links (coal's security margin). exempt (6,), exempt_radius (rad): states within that
+        max-norm joint distance of `exempt` (where the robot stands at the start, known free)
+        are checked without the clearances, so a start nearer than them can still leave."""
         if not resolution > 0.0:
             raise ValueError(f"resolution: must be > 0 rad, got {resolution!r}")
         if not margin >= 0.0:
             raise ValueError(f"margin: must be >= 0 m, got {margin!r}")
         self.margin = float(margin)
+        if not self_margin >= 0.0:
+            raise ValueError(f"self_margin: must be >= 0 m, got {self_margin!r}")
+        self.self_margin = float(self_margin)
+        self.exempt = None if exempt is None else np.asarray(exempt, dtype=float).copy()
+        self.exempt_radius = float(exempt_radius)
         self.robot = robot
         self.resolution = float(resolution)
         self.self_collision = self_collision
@@ -97,6 +109,9 @@ class ArmWorld:
             resolution=self.resolution,
             self_collision=self.self_collision,
             margin=self.margin,
+            self_margin=self.self_margin,
+            exempt=self.exempt,
+            exempt_radius=self.exempt_radius,
         )
 
     def copy(self) -> ArmWorld:
@@ -106,6 +121,9 @@ class ArmWorld:
             resolution=self.resolution,
             self_collision=self.self_collision,
             margin=self.margin,
+            self_margin=self.self_margin,
+            exempt=self.exempt,
+            exempt_radius=self.exempt_radius,
         )
 
     # -- construction -------------------------------------------------------------------
@@ -146,15 +164,22 @@ class ArmWorld:
             gm.collisionPairs, self.geometry_data.collisionRequests, strict=True
         ):
             request.num_max_contacts = 1
-            # The margin keeps the arm clear of the world; self-collision pairs keep none.
-            if cp.second in obstacle_set or cp.first in obstacle_set:
-                request.security_margin = self.margin
+            with_world = cp.second in obstacle_set or cp.first in obstacle_set
+            request.security_margin = self.margin if with_world else self.self_margin
         # A dynamic AABB tree skips far-apart pairs before the narrow phase: 3x faster than
         # testing every pair on orchard scenes (11 vs 33 us a state); the tests check that it
         # agrees with the all-pairs test.
         self._broadphase = pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(
             self.robot.model, self.geometry_model, self.geometry_data
         )
+        self._plain_broadphase = self._broadphase
+        if self.exempt is not None and (self.margin > 0 or self.self_margin > 0):
+            self._plain_data = gm.createData()
+            for request in self._plain_data.collisionRequests:
+                request.num_max_contacts = 1
+            self._plain_broadphase = pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(
+                self.robot.model, self.geometry_model, self._plain_data
+            )
 
     # -- queries ------------------------------------------------------------------------
     def is_state_valid(self, q: np.ndarray) -> bool:
@@ -163,9 +188,10 @@ class ArmWorld:
         q = np.asarray(q, dtype=float)
         if not ((q >= self._lower).all() and (q <= self._upper).all()):
             return False
-        free = not pin.computeCollisions(
-            self.robot.model, self.robot.data, self._broadphase, q, True
-        )
+        manager = self._broadphase
+        if self.exempt is not None and np.abs(q - self.exempt).max() <= self.exempt_radius:
+            manager = self._plain_broadphase
+        free = not pin.computeCollisions(self.robot.model, self.robot.data, manager, q, True)
         if free:
             self._remember(q)
         return free
