@@ -165,3 +165,12 @@ def test_margin_keeps_the_arm_clear_of_obstacles(x, margin, collides):
 def test_margin_does_not_apply_to_self_collision():
     # The upright arm's self-collision pairs are closer than 2 cm somewhere; still valid.
     assert ArmWorld(UR3(), [], margin=0.02).is_state_valid(UPRIGHT)
+
+
+def test_states_near_the_exempt_start_are_checked_without_clearance():
+    # 7 mm gap to the ball at the start: inside a 1 cm margin, yet the start itself is allowed,
+    # and a state moved 0.2 rad away (beyond the 0.1 rad exemption) keeps the margin.
+    world = ArmWorld(UR3(), [ball_at(0.06)], margin=0.01, exempt=UPRIGHT, exempt_radius=0.1)
+    assert world.is_state_valid(UPRIGHT)
+    moved = UPRIGHT + np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.2])  # wrist 3 turns: tube unmoved
+    assert not world.is_state_valid(moved)
