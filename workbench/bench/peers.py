@@ -30,7 +30,6 @@ OURS_ASYMPTOTICALLY_OPTIMAL = ("rrt-star", "informed-rrt-star")
 DEFAULT_RUNS = 50
 DEFAULT_BUDGET_S = 1.0
 DEFAULT_TIME_LIMIT_S = 10.0
-ENDPOINT_ATOL = 1e-6  # rad: OMPL's goal threshold; our planners end exactly on X_end
 
 COLUMNS = [
     ("planner", "planner", "{}"),
@@ -55,49 +54,9 @@ def ompl_name(planner: str) -> str:
     return f"ompl:{planner}"
 
 
-def _ends_ok(problem, path: np.ndarray) -> bool:
-    return (
-        path.shape[0] >= 2
-        and bool(np.allclose(path[0], problem.start, atol=ENDPOINT_ATOL, rtol=0.0))
-        and bool(np.allclose(path[-1], problem.goal, atol=ENDPOINT_ATOL, rtol=0.0))
-    )
-
-
-def run_ours(case, planner: str) -> dict[str, Any]:
-    """The planning benchmark's record for our planner, plus the endpoint test."""
-    from workbench.api import solve
-    from workbench.bench.planning import independent_recheck
-    from workbench.planners import make_options
-    from workbench.smoothing import SmoothingOptions
-
-    result = solve(
-        case.problem,
-        planner,
-        make_options(planner),
-        SmoothingOptions(),
-        np.random.default_rng(case.seed),
-        seed=case.seed,
-    )
-    record: dict[str, Any] = {"success": result.success, "status": result.status}
-    if result.success:
-        s = result.stats
-        path = result.smoothed_path
-        record.update(
-            plan_time_s=s["planning_time_s"],
-            total_time_s=s["planning_time_s"] + s["smoothing_time_s"],
-            collision_checks=s["collision_checks"],
-            samples=s["samples"],
-            tree_nodes=s["tree_nodes"],
-            raw_cost=s["raw_path_cost_rad"],
-            cost=s["path_cost_rad"],
-            recheck_ok=_ends_ok(case.problem, path) and independent_recheck(case.problem, path),
-        )
-    return record
-
-
 def run_ompl(case, planner: str, options) -> dict[str, Any]:
     """One OMPL run on the case's problem, as a planning-benchmark record."""
-    from workbench.bench.planning import independent_recheck
+    from workbench.bench.planning import ends_at_start_and_goal, independent_recheck
     from workbench.peers.ompl_adapter import solve_ompl
 
     problem = case.problem
@@ -124,7 +83,8 @@ def run_ompl(case, planner: str, options) -> dict[str, Any]:
             tree_nodes=r.tree_nodes,
             raw_cost=r.raw_cost_rad,
             cost=r.cost_rad,
-            recheck_ok=_ends_ok(problem, r.path) and independent_recheck(problem, r.path),
+            recheck_ok=ends_at_start_and_goal(problem, r.path)
+            and independent_recheck(problem, r.path),
         )
     return record
 
@@ -179,7 +139,7 @@ def benchmark(
 ) -> tuple[list[dict[str, Any]], dict[str, list[dict[str, Any]]]]:
     """Rows (ours first, then OMPL's) and the per-run records, keyed by row name."""
     from workbench.bench.common import progress
-    from workbench.bench.planning import orchard_problems
+    from workbench.bench.planning import orchard_problems, run_planner
     from workbench.peers.ompl_adapter import ASYMPTOTICALLY_OPTIMAL, PLANNERS
 
     ompl_planners = tuple(ompl_planners or PLANNERS)
@@ -189,7 +149,7 @@ def benchmark(
     direct = [direct_motion_valid(c.problem) for c in cases]
     for case in progress(cases, "peers"):
         for planner in ours:
-            records[planner].append(run_ours(case, planner))
+            records[planner].append(run_planner(case, planner, {}))
         for planner in ompl_planners:
             records[ompl_name(planner)].append(run_ompl(case, planner, options))
     rows = []

@@ -62,6 +62,17 @@ def orchard_problems(runs: int, seed: int) -> list[Case]:
     return cases
 
 
+ENDPOINT_ATOL = 1e-6  # rad: OMPL's goal threshold (peers); our planners end exactly on X_end
+
+
+def ends_at_start_and_goal(problem: Problem, path: np.ndarray) -> bool:
+    return (
+        path.shape[0] >= 2
+        and bool(np.allclose(path[0], problem.start, atol=ENDPOINT_ATOL, rtol=0.0))
+        and bool(np.allclose(path[-1], problem.goal, atol=ENDPOINT_ATOL, rtol=0.0))
+    )
+
+
 def independent_recheck(problem: Problem, path: np.ndarray) -> bool:
     """Every state along `path` at 1/5 of the planning resolution, every collision pair."""
     world = ArmWorld.from_scene(
@@ -93,9 +104,11 @@ def run_planner(case: Case, planner: str, params: dict[str, Any]) -> dict[str, A
             total_time_s=s["planning_time_s"] + s["smoothing_time_s"],
             collision_checks=s["collision_checks"],
             samples=s["samples"],
+            tree_nodes=s["tree_nodes"],
             raw_cost=s["raw_path_cost_rad"],
             cost=s["path_cost_rad"],
-            recheck_ok=independent_recheck(case.problem, result.smoothed_path),
+            recheck_ok=ends_at_start_and_goal(case.problem, result.smoothed_path)
+            and independent_recheck(case.problem, result.smoothed_path),
         )
     return record
 

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from workbench.scene.geometry import rpy_matrix
 from workbench.scene.model import Box, Camera, Scene, Sphere
 
 LABEL_BACKGROUND = 0
@@ -96,26 +97,6 @@ def _cos(p: np.ndarray, n: np.ndarray) -> np.ndarray:
     """|cos| of the angle between unit normals `n` (k, 3) and the rays to points `p` (k, 3):
     the Lambert factor of a head light."""
     return np.abs(np.einsum("ij,ij->i", n, p)) / np.linalg.norm(p, axis=1)
-
-
-def rpy_matrix(rpy: tuple[float, float, float]) -> np.ndarray:
-    """R = Rz(yaw) Ry(pitch) Rx(roll) (3, 3), the URDF convention."""
-    r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = (
-        math.cos(r),
-        math.sin(r),
-        math.cos(p),
-        math.sin(p),
-        math.cos(y),
-        math.sin(y),
-    )
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
 
 
 class RGBDCamera:

@@ -17,6 +17,7 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
+from workbench.scene.geometry import rpy_matrix
 from workbench.scene.model import (
     Box,
     Camera,
@@ -68,27 +69,6 @@ class SceneError(ValueError):
 
 
 # -- small rotations and distances (numpy; exact for the primitives we have) -----------------
-
-
-def rpy_matrix(rpy: Sequence[float]) -> np.ndarray:
-    """(3,3) rotation of roll-pitch-yaw angles, URDF convention: R = Rz(yaw) Ry(pitch) Rx(roll)
-    (the same as pinocchio's rpyToMatrix)."""
-    r, p, y = (float(a) for a in rpy)
-    cr, sr, cp, sp, cy, sy = (
-        math.cos(r),
-        math.sin(r),
-        math.cos(p),
-        math.sin(p),
-        math.cos(y),
-        math.sin(y),
-    )
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
 
 
 def point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
