@@ -120,5 +120,4 @@ def run(args: argparse.Namespace) -> int:
         title=f"bench harvest: {runs} picking trials per method (paper Table 2 protocol)",
         extra={"trials": [r for m in methods for r in records[m]]},
     )
-    print(paths["md"].read_text(encoding="utf-8"))
-    return 0
+    return 0, paths["md"].read_text(encoding="utf-8")

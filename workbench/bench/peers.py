@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import logging
-import sys
 from collections.abc import Sequence
 from typing import Any
 
@@ -228,15 +227,13 @@ def _notes(rows: list[dict[str, Any]], best: dict[str, Any] | None, params: dict
 
 def run(args: argparse.Namespace) -> int:
     if not ompl_available():
-        print(f"workbench bench peers: {INSTALL_HINT}", file=sys.stderr)
-        return 2
+        raise ValueError(INSTALL_HINT)
     from workbench.bench.common import BenchmarkOutput, markdown_table
     from workbench.peers.ompl_adapter import OmplOptions
     from workbench.world.arm import DEFAULT_RESOLUTION
 
     if getattr(args, "param", None):
-        print("workbench bench peers: --param is not supported here", file=sys.stderr)
-        return 2
+        raise ValueError("--param is not supported by bench peers")
     runs = args.runs if args.runs is not None else DEFAULT_RUNS
     seed = args.seed if args.seed is not None else 0
     out_dir = args.out or "out/bench-peers"
@@ -297,5 +294,4 @@ def run(args: argparse.Namespace) -> int:
     md = paths["md"].read_text(encoding="utf-8").splitlines()[:3]
     table = markdown_table([_for_display(r) for r in rows], COLUMNS)
     paths["md"].write_text("\n".join([*md, "", table, "", notes, ""]), encoding="utf-8")
-    print(paths["md"].read_text(encoding="utf-8"))
-    return 0
+    return 0, paths["md"].read_text(encoding="utf-8")

@@ -200,8 +200,7 @@ def run(args: argparse.Namespace) -> int:
         extra={"display_rows": display},
     )
     _rewrite_markdown_in_ms(paths["md"], output, display)
-    print(paths["md"].read_text(encoding="utf-8"))
-    return 0
+    return 0, paths["md"].read_text(encoding="utf-8")
 
 
 def _rewrite_markdown_in_ms(md_path, output: BenchmarkOutput, display_rows) -> None:

@@ -430,6 +430,6 @@ def run(args: Any) -> int:
     if params:  # fail fast on unknown/invalid IRRT params
         planner_for("irrt", None, cfg)
     result = run_table1(cfg)
-    print(result["paths"]["md"].read_text(encoding="utf-8"))
-    print(f"wrote {', '.join(str(p) for p in result['paths'].values())}")
-    return 0 if all(r["success_rate"] for r in result["rows"]) else 1
+    report = result["paths"]["md"].read_text(encoding="utf-8")
+    report += f"\nwrote {', '.join(str(p) for p in result['paths'].values())}"
+    return (0 if all(r["success_rate"] for r in result["rows"]) else 1), report

@@ -109,4 +109,9 @@ def run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 2
-    return int(module.run(args))
+    # A benchmark returns its exit code, or (exit code, report) for the CLI to print.
+    outcome = module.run(args)
+    if isinstance(outcome, tuple):
+        outcome, report = outcome
+        print(report)
+    return int(outcome)
