@@ -146,3 +146,10 @@ def test_cli_plan_does_not_import_the_server_stack():
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
+
+
+def test_top_level_names_stay_the_functions_after_their_modules_load():
+    import workbench.picking  # noqa: F401 - importing the package must not shadow the function
+
+    assert callable(workbench.plan) and callable(workbench.pick)
+    assert workbench.pick.__module__ == "workbench.picking.run"

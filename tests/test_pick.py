@@ -7,8 +7,8 @@ import pytest
 
 from workbench.cli import main
 from workbench.perceive import perceive
-from workbench.pick import NO_ERRORS, ErrorModel, PickOptions, TrueArm, cartesian_approach, pick
-from workbench.pick.run import servo_depth
+from workbench.picking import NO_ERRORS, ErrorModel, PickOptions, TrueArm, cartesian_approach, pick
+from workbench.picking.run import servo_depth
 from workbench.robot import CAMERA, TCP, TOOL0, UR3
 from workbench.scene import load_scene
 from workbench.scene.model import Camera

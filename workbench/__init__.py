@@ -22,8 +22,8 @@ _LAZY = {
     "SceneError": "workbench.scene",
     "plan": "workbench.api",
     "PlanResult": "workbench.api",
-    "pick": "workbench.pick",
-    "PickResult": "workbench.pick",
+    "pick": "workbench.picking",
+    "PickResult": "workbench.picking",
 }
 
 

@@ -37,7 +37,7 @@ COLUMNS = [
 
 
 def trial(method: str, seed: int) -> dict[str, Any]:
-    from workbench.pick import pick
+    from workbench.picking import pick
     from workbench.scene import random_scene
 
     r = pick(random_scene(seed), method=method, seed=seed)

@@ -34,7 +34,7 @@ def add_parser(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from workbench.cli.plan_cmd import parse_params
-    from workbench.pick import NO_ERRORS, PickOptions, pick
+    from workbench.picking import NO_ERRORS, PickOptions, pick
     from workbench.scene import load_scene
     from workbench.scene.io import write_text_atomic
 

@@ -105,7 +105,7 @@ class Session:
         self._last_good_target: tuple[float, float, float] | None = None
         self.servo: Any = None  # workbench.server.servo_view.ServoView, built lazily
         self.last_servo: Any = None  # workbench.servo.loop.ServoResult of the last Servo
-        self.last_pick: Any = None  # workbench.pick.PickResult of the last Pick
+        self.last_pick: Any = None  # workbench.picking.PickResult of the last Pick
         self.ab: list[backend.Outcome] = []  # the last A/B comparison (A, B)
         self.exported: list[Path] = []  # files the last Save scene / Export / Record wrote
         self._perceived: tuple[Any, int, np.ndarray, np.ndarray] | None = None

@@ -3,7 +3,7 @@ the error vector; uPlot charts of pixel error, depth error and camera speed; a p
 that scrubs the approach (arm, camera path and image follow).
 
 `start(session)` servos from the last plan's X_end; `start_pick(session)` runs the whole pick
-(`workbench.pick`) and shows its servo phase. Both run on the session's job thread.
+(`workbench.picking`) and shows its servo phase. Both run on the session's job thread.
 """
 
 from __future__ import annotations
@@ -194,7 +194,7 @@ def pick_timeline(res):
 
 
 def start_pick(session):
-    """The whole pick (`workbench.pick.pick`, method vs-irrt) on the session's scene: its
+    """The whole pick (`workbench.picking.pick`, method vs-irrt) on the session's scene: its
     status (success, or the failure), the start camera image, the perceived world it planned
     in, the smoothed path, the servo charts and the whole run on the playback timeline."""
     if not isinstance(session.scene, Scene):
@@ -204,7 +204,7 @@ def start_pick(session):
     seed = int(session.controls.seed.value)
 
     def work(token) -> None:
-        from workbench.pick import PickOptions, pick
+        from workbench.picking import PickOptions, pick
 
         c = session.controls
         view = session.view

@@ -1,8 +1,8 @@
 """The whole picking run: perceive, X_end, plan, smooth, execute, servo or open-loop approach,
 judged against the true scene (paper Fig. 9 and Table 2)."""
 
-from workbench.pick.errors import NO_ERRORS, ErrorModel, ErrorSample, TrueArm
-from workbench.pick.run import (
+from workbench.picking.errors import NO_ERRORS, ErrorModel, ErrorSample, TrueArm
+from workbench.picking.run import (
     METHODS,
     PickFailure,
     PickOptions,

@@ -26,7 +26,7 @@ from workbench.api import PlanResult, Problem, solve, split_params
 from workbench.endpoint import EndpointOptions, choose_endpoint
 from workbench.perceive import Perception, perceive
 from workbench.perception.cloud import CloudOptions
-from workbench.pick.errors import ErrorModel, ErrorSample, TrueArm
+from workbench.picking.errors import ErrorModel, ErrorSample, TrueArm
 from workbench.robot.ur3 import CAMERA, TCP, UR3, pose_from_xyz_rpy
 from workbench.scene.model import Scene
 from workbench.servo.loop import LoopOptions, ServoResult, ServoStatus, servo
