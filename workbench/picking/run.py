@@ -22,12 +22,12 @@ from typing import Any
 import numpy as np
 
 from workbench import planners
-from workbench.api import PlanResult, Problem, solve, split_params
+from workbench.api import PlanResult, Problem, make_robot, solve, split_params
 from workbench.endpoint import EndpointOptions, choose_endpoint
 from workbench.perceive import Perception, perceive
 from workbench.perception.cloud import CloudOptions
 from workbench.picking.errors import ErrorModel, ErrorSample, TrueArm
-from workbench.robot.ur3 import CAMERA, TCP, UR3, pose_from_xyz_rpy
+from workbench.robot.ur3 import CAMERA, TCP, UR3
 from workbench.scene.model import Scene
 from workbench.servo.loop import LoopOptions, ServoResult, ServoStatus, servo
 from workbench.smoothing import SmoothingOptions, TimingOptions
@@ -167,7 +167,7 @@ def pick(
 
     rng = np.random.default_rng(seed)
     errors = opt.errors.sample(rng)
-    robot = UR3(pose_from_xyz_rpy(scene.robot.base_position, scene.robot.base_rpy))
+    robot = make_robot(scene)
     arm = TrueArm(robot, errors)
     judge = ArmWorld.from_scene(scene, robot.copy(), resolution=opt.resolution / 2)
     true_center = np.asarray(scene.target.center, dtype=float)
