@@ -174,68 +174,42 @@ def run_plan(
 
 
 def _run_points(ps, planner, seed, params, callback, callback_every) -> Outcome:
-    from workbench.smoothing.cost import euclidean_length
-    from workbench.smoothing.shortcut import greedy_shortcut
-    from workbench.world.points import PointWorld
+    from workbench.points_api import plan_points
 
     planner_opts, smoothing = split_params(params)
-    options = planners.make_options(planner, **planner_opts)
     extent = float(max(b[1] - b[0] for b in ps.bounds))
-    world = PointWorld.from_scene(ps, resolution=min(0.5, extent / 400))
-    start, goal = np.asarray(ps.start, float), np.asarray(ps.goal, float)
-    rng = np.random.default_rng(seed)
-    raw = planners.PLANNERS[planner](options).plan(
-        world.space, world, start, goal, rng, callback=callback, callback_every=callback_every
+    # Point scenes are compared on raw and shortcut lengths (paper Table 1): the page skips
+    # the B-spline stage there, and checks edges at most every 0.5 units.
+    res = plan_points(
+        ps,
+        planner,
+        seed,
+        callback=callback,
+        callback_every=callback_every,
+        resolution=min(0.5, extent / 400),
+        shortcut=smoothing.get("shortcut", True),
+        bspline=False,
+        **planner_opts,
     )
-    empty = np.zeros((0, ps.dim))
-    stats: dict[str, Any] = {
-        "planning_time_s": raw.stats.planning_time_s,
-        "iterations": raw.stats.iterations,
-        "samples": raw.stats.samples,
-        "tree_nodes": raw.stats.tree_nodes,
-        "collision_checks": raw.stats.collision_checks,
-        "collided_samples": raw.stats.colliding_samples,
-        "density_rejected": raw.stats.density_rejected,
-    }
-    if not raw.success:
-        return Outcome(
-            status=raw.status.value,
-            planner=planner,
-            seed=seed,
-            params=dict(params),
-            start=start,
-            goal=goal,
-            path=empty,
-            shortcut_path=empty,
-            smoothed_path=empty,
-            stats=stats,
-            tree=raw.tree,
+    stats = {k: v for k, v in res.stats.items() if k not in ("units", "smoothing_time_s")}
+    if res.success:  # the page's stats panel reads the arm's key names
+        stats.update(
+            raw_path_cost_rad=stats.pop("raw_path_cost"),
+            shortcut_path_cost_rad=stats.pop("shortcut_path_cost"),
+            path_cost_rad=stats.pop("path_cost"),
         )
-    short = (
-        greedy_shortcut(raw.path, world.is_motion_valid)
-        if smoothing.get("shortcut", True)
-        else raw.path
-    )
-    # Point scenes are compared on raw and shortcut lengths (paper Table 1); the arm's
-    # B-spline stage needs joint-speed limits a point robot does not have.
-    stats.update(
-        raw_path_cost_rad=euclidean_length(raw.path),
-        shortcut_path_cost_rad=euclidean_length(short),
-        path_cost_rad=euclidean_length(short),
-        smoothing_fell_back=False,
-    )
     return Outcome(
-        status="success",
+        status=res.status,
         planner=planner,
         seed=seed,
         params=dict(params),
-        start=start,
-        goal=goal,
-        path=raw.path,
-        shortcut_path=short,
-        smoothed_path=short,
+        start=res.start,
+        goal=res.goal,
+        path=res.path,
+        shortcut_path=res.shortcut_path,
+        smoothed_path=res.shortcut_path,
         stats=stats,
-        tree=raw.tree,
+        tree=res.raw.tree,
     )
 
 
