@@ -153,3 +153,24 @@ def test_top_level_names_stay_the_functions_after_their_modules_load():
 
     assert callable(workbench.plan) and callable(workbench.pick)
     assert workbench.pick.__module__ == "workbench.picking.run"
+
+
+def test_cli_plan_valid_params_of_every_group_are_typed_and_used(capsys):
+    argv = ["plan", str(DEMO), "--json", "-", "--param", "gamma=0.4", "--param", "lambda=1.5"]
+    argv += [
+        "--param",
+        "bspline=off",
+        "--param",
+        "orientation=paper",
+        "--param",
+        "speed_factor=0.5",
+    ]
+    assert main(argv) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["params"] == {
+        "gamma": 0.4,
+        "lambda": 1.5,
+        "bspline": False,
+        "orientation": "paper",
+        "speed_factor": 0.5,
+    }

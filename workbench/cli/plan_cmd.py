@@ -31,11 +31,15 @@ def add_parser(subparsers) -> None:
 
 
 def parse_params(planner: str, pairs: list[str]) -> dict:
-    """--param key=value strings -> typed options (planner options typed by the planner's
-    dataclass; pipeline options by their own)."""
+    """--param key=value strings -> typed options: planner options by the planner's options
+    dataclass, the pipeline's (endpoint, smoothing, timing) by theirs."""
+    import dataclasses
+
     from workbench.api import split_params
     from workbench.cli import InvalidInput
-    from workbench.planners import options_from_params
+    from workbench.endpoint import EndpointOptions
+    from workbench.planners.registry import parse_value, typed_params
+    from workbench.smoothing import SmoothingOptions, TimingOptions
 
     raw: dict[str, str] = {}
     for pair in pairs:
@@ -43,29 +47,17 @@ def parse_params(planner: str, pairs: list[str]) -> dict:
         if not sep or not key:
             raise InvalidInput(f"--param {pair!r}: expected KEY=VALUE")
         raw[key.strip()] = value
-    planner_raw, *others = split_params(raw)
-    typed = dict(options_from_params(planner, planner_raw).items()) if planner_raw else {}
-    for group in others:
-        typed.update({k: _literal(k, v) for k, v in group.items()})
+    planner_raw, endpoint_raw, smoothing_raw, timing_raw, pipeline_raw = split_params(raw)
+    typed = typed_params(planner, planner_raw)
+    for options_type, group in (
+        (EndpointOptions, endpoint_raw),
+        (SmoothingOptions, smoothing_raw),
+        (TimingOptions, timing_raw),
+    ):
+        fields = {f.name: f.type for f in dataclasses.fields(options_type)}
+        typed.update({k: parse_value(k, v, fields[k]) for k, v in group.items()})
+    typed.update({k: parse_value(k, v, float) for k, v in pipeline_raw.items()})  # metres, rad
     return typed
-
-
-def _literal(key: str, text: str):
-    from workbench.cli import InvalidInput
-
-    low = text.strip().lower()
-    if low in ("true", "yes", "on"):
-        return True
-    if low in ("false", "no", "off"):
-        return False
-    for cast in (int, float):
-        try:
-            return cast(text)
-        except ValueError:
-            pass
-    if key in ("orientation", "fov"):
-        return text.strip()
-    raise InvalidInput(f"--param {key}={text!r}: expected a number or true/false")
 
 
 def run(args: argparse.Namespace) -> int:

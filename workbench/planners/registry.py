@@ -53,7 +53,9 @@ def make_planner(name: str, **options: Any) -> Planner:
     return _planner_class(name)(make_options(name, **options))
 
 
-def _parse_value(key: str, raw: str, annotation: Any) -> Any:
+def parse_value(key: str, raw: str, annotation: Any) -> Any:
+    """The string `raw` of option `key` parsed by the type `annotation` (bool/int/float,
+    optionally None; anything else is kept as the stripped string)."""
     hint = annotation if not isinstance(annotation, str) else eval(annotation, vars(typing))  # noqa: S307
     args = typing.get_args(hint) if isinstance(hint, types.UnionType) else (hint,)
     text = raw.strip()
@@ -80,9 +82,9 @@ def _parse_value(key: str, raw: str, annotation: Any) -> Any:
     return text
 
 
-def options_from_params(name: str, params: dict[str, str | float | int | bool]) -> PlannerOptions:
-    """Options of planner `name` from `--param key=value` pairs (values as strings or typed);
-    strings are parsed by the field's type (bool/int/float). Unknown keys raise ValueError."""
+def typed_params(name: str, params: dict[str, str | float | int | bool]) -> dict[str, Any]:
+    """`--param key=value` pairs of planner `name` (values as strings or typed) with every
+    string parsed by its option's type (bool/int/float). Unknown keys raise ValueError."""
     known = option_fields(name)
     unknown = sorted(k for k in params if k not in known)
     if unknown:
@@ -90,11 +92,15 @@ def options_from_params(name: str, params: dict[str, str | float | int | bool]) 
             f"unknown option(s) {', '.join(unknown)} for planner {name!r}: "
             f"allowed {', '.join(sorted(known))}"
         )
-    parsed: dict[str, Any] = {}
-    for key, value in params.items():
-        f = known[key]
-        parsed[key] = _parse_value(key, value, f.type) if isinstance(value, str) else value
-    return make_options(name, **parsed)
+    return {
+        key: parse_value(key, value, known[key].type) if isinstance(value, str) else value
+        for key, value in params.items()
+    }
+
+
+def options_from_params(name: str, params: dict[str, str | float | int | bool]) -> PlannerOptions:
+    """Validated options of planner `name` from `--param key=value` pairs."""
+    return make_options(name, **typed_params(name, params))
 
 
 def parse_param_strings(items: list[str]) -> dict[str, str]:
