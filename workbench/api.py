@@ -9,6 +9,7 @@ The browser server and the CLI are thin layers over these functions.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import time
 from collections.abc import Callable, Mapping
@@ -18,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from workbench import planners
-from workbench.endpoint import Endpoint, EndpointOptions, choose_endpoint
+from workbench.endpoint import Endpoint, EndpointOptions, EndpointSequence, endpoint_sequence
 from workbench.robot.ur3 import UR3, pose_from_xyz_rpy
 from workbench.scene.model import Scene
 from workbench.smoothing import (
@@ -33,7 +34,7 @@ from workbench.world.arm import DEFAULT_RESOLUTION, ArmWorld
 RESULT_FORMAT = "vsirrt-result/1"
 WORLDS = ("true", "perceived")
 # --param keys that belong to the pipeline rather than to the planner's options.
-ENDPOINT_KEYS = ("orientation", "fov", "shell_ratio", "max_attempts")
+ENDPOINT_KEYS = ("orientation", "fov", "shell_ratio", "max_attempts", "endpoint_tries")
 SMOOTHING_KEYS = ("shortcut", "bspline", "max_repairs")
 TIMING_KEYS = ("speed_factor", "acceleration_limit")
 PIPELINE_KEYS = ("resolution", "voxel")
@@ -173,7 +174,11 @@ def make_world(
 @dataclass(frozen=True, kw_only=True)
 class Problem:
     """A joint-space planning problem built from a scene: the world to check against, the
-    start, and X_end (`endpoint.q` is the goal when `endpoint.success`)."""
+    start, and X_end (`endpoint.q` is the goal when `endpoint.success`).
+
+    endpoints: the X_end candidates (`endpoints[0]` is `endpoint`); `solve` moves on to the
+    next one, up to `endpoint_tries` in all, when the planner exhausts its share of the budget.
+    """
 
     scene: Scene
     world: ArmWorld
@@ -182,6 +187,8 @@ class Problem:
     start: np.ndarray
     endpoint: Endpoint
     endpoint_time_s: float
+    endpoints: EndpointSequence | None = None
+    endpoint_tries: int = 1
 
     @property
     def goal(self) -> np.ndarray | None:
@@ -205,16 +212,21 @@ def make_problem(
         world_kind = world
     robot = checker.robot
     start = np.asarray(scene.robot.start, dtype=float)
+    endpoint_options = endpoint_options or EndpointOptions()
     t0 = time.perf_counter()
-    endpoint = choose_endpoint(scene, robot, checker.is_state_valid, start, rng, endpoint_options)
+    endpoints = endpoint_sequence(
+        scene, robot, checker.is_state_valid, start, rng, endpoint_options
+    )
     return Problem(
         scene=scene,
         world=checker,
         world_kind=world_kind,
         space=planners.Space(robot.lower, robot.upper),
         start=start,
-        endpoint=endpoint,
+        endpoint=endpoints[0],
         endpoint_time_s=time.perf_counter() - t0,
+        endpoints=endpoints,
+        endpoint_tries=endpoint_options.endpoint_tries,
     )
 
 
@@ -231,9 +243,9 @@ def plan(
     """Plan from the scene's start to X_end, then shorten and smooth (paper Fig. 9 steps 2-3).
 
     params: any planner option (`gamma`, `lambda`, `p_goal`, `step`, `max_iterations`, ...),
-    endpoint options (`orientation`, `fov`), smoothing switches (`shortcut`, `bspline`) and
-    `resolution` (rad between edge checks). Bad options raise ValueError naming the option.
-    One seed drives the endpoint, the planner and the perception noise.
+    endpoint options (`orientation`, `fov`, `endpoint_tries`), smoothing switches (`shortcut`,
+    `bspline`) and `resolution` (rad between edge checks). Bad options raise ValueError naming
+    the option. One seed drives the endpoint, the planner and the perception noise.
     """
     planner_kw, endpoint_kw, smoothing_kw, timing_kw, pipeline_kw = split_params(params)
     options = planners.make_options(planner, **planner_kw)  # validate before any work
@@ -271,50 +283,45 @@ def solve(
     callback: Callable[[planners.Progress], Any] | None = None,
     callback_every: int = 50,
 ) -> PlanResult:
-    """Plan, shorten and smooth on a built problem (the benchmark reuses problems)."""
-    checker, start, endpoint = problem.world, problem.start, problem.endpoint
+    """Plan, shorten and smooth on a built problem (the benchmark reuses problems).
+
+    [decision] X_end is a random sample (algorithm.md 4), and a few samples land where no path
+    reaches them within the budget (a pocket of branches around the camera, or a component
+    the start cannot reach at all). The planner's budget is therefore split evenly among up
+    to `problem.endpoint_tries` candidates: when a try ends with its share exhausted, the
+    next candidate gets the rest. Each try is the planner's own unmodified run; the whole
+    run never spends more than the planner's budget. `endpoint_tries=1` gives one X_end the
+    whole budget.
+    """
+    checker, start = problem.world, problem.start
     echo = {
         k: (v if isinstance(v, bool | int | float | str) else str(v))
         for k, v in (params or {}).items()
     }
     failed = dict(planner=planner, seed=seed, params=echo, problem=problem)
-    if not endpoint.success:
-        return _failed(endpoint.status.value, **failed)
+    if not problem.endpoint.success:
+        return _failed(problem.endpoint.status.value, endpoint=problem.endpoint, **failed)
     checker.reset_counters()
-    raw = planners.PLANNERS[planner](options).plan(
-        problem.space,
-        checker,
-        start,
-        endpoint.q,
-        rng,
-        callback=callback,
-        callback_every=callback_every,
-    )
+    tries = _Tries(problem, options, callback)
+    raw, endpoint = tries.run(planner, rng, callback_every)
     planning_checks = checker.state_checks
     if not raw.success:
-        return _failed(raw.status.value, raw=raw, **failed)
+        return _failed(raw.status.value, endpoint=endpoint, raw=raw, tries=tries, **failed)
 
     t1 = time.perf_counter()
     optimised = optimise(raw.path, checker, smoothing, timing or TimingOptions())
     smoothing_time = time.perf_counter() - t1
     stats = {
-        "planning_time_s": raw.stats.planning_time_s,
+        **tries.stats(raw),
         "smoothing_time_s": smoothing_time,
-        "endpoint_time_s": problem.endpoint_time_s,
-        "iterations": raw.stats.iterations,
-        "samples": raw.stats.samples,
-        "tree_nodes": raw.stats.tree_nodes,
         "collision_checks": planning_checks,
         "smoothing_collision_checks": checker.state_checks - planning_checks,
-        "collided_samples": raw.stats.colliding_samples,
-        "density_rejected": raw.stats.density_rejected,
         "raw_path_cost_rad": joint_path_cost(raw.path),
         "shortcut_path_cost_rad": joint_path_cost(optimised.shortcut_path),
         "path_cost_rad": joint_path_cost(optimised.smoothed_path),
         "smoothing_fell_back": optimised.fell_back,
         "duration_s": optimised.duration_s,
         "max_joint_speed_rad_s": optimised.max_joint_speed,
-        "endpoint_attempts": endpoint.attempts,
     }
     return PlanResult(
         status="success",
@@ -335,33 +342,147 @@ def solve(
     )
 
 
-def _failed(status, *, planner, seed, params, problem, raw=None) -> PlanResult:
+class _Tries:
+    """The planner's runs on successive X_end candidates (see `solve`), with their totals."""
+
+    def __init__(
+        self,
+        problem: Problem,
+        options: planners.PlannerOptions,
+        callback: Callable[[planners.Progress], Any] | None,
+    ) -> None:
+        self.problem = problem
+        self.options = options
+        self.callback = callback
+        self.count = 0  # tries run
+        self.iterations = 0
+        self.samples = 0
+        self.nodes = 0  # nodes logged by the earlier tries (progress snapshots are shifted)
+        self.colliding = 0
+        self.density_rejected = 0
+        self.planning_time = 0.0
+        self.endpoint_time = problem.endpoint_time_s
+        self.endpoint_attempts = 0
+
+    def run(self, planner: str, rng: np.random.Generator, callback_every: int):
+        problem = self.problem
+        n = problem.endpoint_tries if problem.endpoints is not None else 1
+        t_start = time.perf_counter()
+        raw = endpoint = None
+        for k in range(n):
+            t0 = time.perf_counter()
+            candidate = problem.endpoints[k] if k else problem.endpoint
+            if k:
+                self.endpoint_time += time.perf_counter() - t0
+            self.endpoint_attempts += candidate.attempts
+            if not candidate.success:
+                continue  # its share goes to the later candidates
+            share = self._share(n - k, time.perf_counter() - t_start)
+            if share is None:
+                break
+            endpoint = candidate
+            raw = planners.PLANNERS[planner](share).plan(
+                problem.space,
+                problem.world,
+                problem.start,
+                candidate.q,
+                rng,
+                callback=self._shifted(),
+                callback_every=callback_every,
+            )
+            self._add(raw)
+            if raw.status is not planners.Status.BUDGET_EXHAUSTED:
+                break
+        return raw, endpoint
+
+    def _share(self, tries_left: int, elapsed_s: float) -> planners.PlannerOptions | None:
+        """The next try's options: an even share (rounded up) of what is left of each budget."""
+        o = self.options
+        iterations = -(-(o.max_iterations - self.iterations) // tries_left)
+        if iterations < 1:
+            return None
+        change: dict[str, Any] = {"max_iterations": iterations}
+        if o.max_samples is not None:
+            samples = -(-(o.max_samples - self.samples) // tries_left)
+            if samples < 1:
+                return None
+            change["max_samples"] = samples
+        if o.time_limit_s is not None:
+            if elapsed_s >= o.time_limit_s:
+                return None
+            change["time_limit_s"] = o.time_limit_s - elapsed_s
+        return dataclasses.replace(o, **change)
+
+    def _shifted(self) -> Callable[[planners.Progress], Any] | None:
+        """The callback, with this try's counts and node indices following the earlier ones'
+        (a drawing keeps the earlier trees; each try's root has parent -1)."""
+        if self.callback is None:
+            return None
+        callback, it0, s0, n0 = self.callback, self.iterations, self.samples, self.nodes
+        if self.count == 0:
+            return callback
+
+        def shifted(p: planners.Progress):
+            parents = np.where(p.new_parents >= 0, p.new_parents + n0, -1)
+            return callback(
+                dataclasses.replace(
+                    p,
+                    iteration=p.iteration + it0,
+                    samples=p.samples + s0,
+                    tree_nodes=p.tree_nodes + n0,
+                    new_parents=parents,
+                )
+            )
+
+        return shifted
+
+    def _add(self, raw: planners.PlanResult) -> None:
+        s = raw.stats
+        self.count += 1
+        self.iterations += s.iterations
+        self.samples += s.samples
+        self.nodes += s.tree_nodes
+        self.colliding += s.colliding_samples
+        self.density_rejected += s.density_rejected
+        self.planning_time += s.planning_time_s
+
+    def stats(self, raw: planners.PlanResult) -> dict[str, Any]:
+        """Totals over the tries; `tree_nodes` is the last try's tree (the one returned)."""
+        return {
+            "planning_time_s": self.planning_time,
+            "endpoint_time_s": self.endpoint_time,
+            "iterations": self.iterations,
+            "samples": self.samples,
+            "tree_nodes": raw.stats.tree_nodes,
+            "collided_samples": self.colliding,
+            "density_rejected": self.density_rejected,
+            "endpoint_attempts": self.endpoint_attempts,
+            "endpoint_tries": self.count,
+        }
+
+
+def _failed(
+    status, *, planner, seed, params, problem, endpoint, raw=None, tries=None
+) -> PlanResult:
     empty = np.zeros((0, len(problem.start)))
     stats = {
-        "endpoint_attempts": problem.endpoint.attempts,
+        "endpoint_attempts": endpoint.attempts,
         "collision_checks": problem.world.state_checks,
     }
     if raw is not None:
-        stats.update(
-            planning_time_s=raw.stats.planning_time_s,
-            iterations=raw.stats.iterations,
-            samples=raw.stats.samples,
-            tree_nodes=raw.stats.tree_nodes,
-            collided_samples=raw.stats.colliding_samples,
-            density_rejected=raw.stats.density_rejected,
-        )
+        stats.update(tries.stats(raw))
     return PlanResult(
         status=status,
         planner=planner,
         seed=seed,
         params=params,
         start=problem.start,
-        goal=problem.endpoint.q,
+        goal=endpoint.q,
         path=empty,
         shortcut_path=empty,
         smoothed_path=empty,
         stats=stats,
-        endpoint=problem.endpoint,
+        endpoint=endpoint,
         raw=raw,
         world_kind=problem.world_kind,
         world=problem.world,

@@ -7,6 +7,7 @@ configuration by closed-form IK: the goal the planner drives to before servoing 
 from __future__ import annotations
 
 import enum
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -28,6 +29,8 @@ class EndpointOptions:
     fov: "exact" (sphere silhouette inside the image, [decision] of section 4) or "paper"
     (eqs. 12-14 with the paper's 69 x 42 degree field of view, for comparison).
     shell_ratio: R_max / R_min (1.5 in the paper). max_attempts: shell positions tried.
+    endpoint_tries: X_end candidates the pipeline tries in turn when the planner exhausts its
+    share of the budget (the budget is split evenly among them; see `workbench.api.solve`).
     """
 
     orientation: str = "look-at"
@@ -36,6 +39,7 @@ class EndpointOptions:
     max_attempts: int = 300
     orientation_tries: int = 2000
     paper_fov_deg: tuple[float, float] = (69.0, 42.0)
+    endpoint_tries: int = 3
 
     def __post_init__(self) -> None:
         if self.orientation not in ("look-at", "paper"):
@@ -50,6 +54,8 @@ class EndpointOptions:
             raise ValueError(
                 f"orientation_tries: {self.orientation_tries!r} must be an integer >= 1"
             )
+        if not (isinstance(self.endpoint_tries, int) and self.endpoint_tries >= 1):
+            raise ValueError(f"endpoint_tries: {self.endpoint_tries!r} must be an integer >= 1")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -247,3 +253,55 @@ def choose_endpoint(
         rejected_in_collision=in_collision,
         tried=tried,
     )
+
+
+class EndpointSequence:
+    """The X_end candidates of one problem, in a fixed order.
+
+    The first is chosen when the problem is built; candidate k >= 1 is drawn on first use from
+    the sequence's own generator, so every planner that solves the problem meets the same
+    candidates in the same order, whatever it drew from its own generator meanwhile.
+    """
+
+    def __init__(
+        self,
+        first: Endpoint,
+        draw: Callable[[np.random.Generator], Endpoint],
+        rng: np.random.Generator,
+    ) -> None:
+        self._candidates = [first]
+        self._draw = draw
+        self._rng = rng
+
+    def __getitem__(self, k: int) -> Endpoint:
+        if k < 0:
+            raise IndexError(f"candidate {k}: indices start at 0")
+        while len(self._candidates) <= k:
+            self._candidates.append(self._draw(self._rng))
+        return self._candidates[k]
+
+    @property
+    def drawn(self) -> int:
+        """Candidates drawn so far."""
+        return len(self._candidates)
+
+
+def endpoint_sequence(
+    scene: Scene,
+    robot: UR3,
+    is_state_valid,
+    q_start: np.ndarray,
+    rng: np.random.Generator,
+    options: EndpointOptions | None = None,
+    *,
+    accept=None,
+) -> EndpointSequence:
+    """`choose_endpoint` now from `rng`, and later candidates from a generator spawned from it
+    (spawning leaves `rng`'s own stream as it was)."""
+    later = rng.spawn(1)[0]
+    first = choose_endpoint(scene, robot, is_state_valid, q_start, rng, options, accept=accept)
+
+    def draw(g: np.random.Generator) -> Endpoint:
+        return choose_endpoint(scene, robot, is_state_valid, q_start, g, options, accept=accept)
+
+    return EndpointSequence(first, draw, later)

@@ -4,11 +4,13 @@ The answer to "why not just use OMPL?", measured in one run on one machine: OMPL
 RRTConnect, RRTstar, InformedRRTstar and BITstar (via `workbench.peers.ompl_adapter`, with our
 own state and motion validity at our resolution) and our planners solve the same problems as
 `bench planning` (scene i = random_scene(seed + i), X_end chosen once, every run seeded with
-seed + i). Our total time is planning + greedy shortcut + B-spline smoothing; OMPL's is
-planning + its PathSimplifier (`simplify-max` by default). Every successful final path is
-checked again by the planning benchmark's independent all-pairs recheck, and must start at the
-start and end at X_end. `ratio_to_best_ompl` = our total-time median / the smallest OMPL
-total-time median (< 1: we are faster).
+seed + i). OMPL's planners are given one goal, so ours are too: here no planner moves on to
+another X_end candidate when its budget runs out (`endpoint_tries=1`). Our total time is
+planning + greedy shortcut + B-spline smoothing; OMPL's is planning + its PathSimplifier
+(`simplify-max` by default). Every successful final path is checked again by the planning
+benchmark's independent all-pairs recheck, and must start at the start and end at X_end.
+`ratio_to_best_ompl` = our total-time median / the smallest OMPL total-time median (< 1: we
+are faster).
 """
 
 from __future__ import annotations
@@ -82,7 +84,7 @@ def run_ompl(case, planner: str, options) -> dict[str, Any]:
             tree_nodes=r.tree_nodes,
             raw_cost=r.raw_cost_rad,
             cost=r.cost_rad,
-            recheck_ok=ends_at_start_and_goal(problem, r.path)
+            recheck_ok=ends_at_start_and_goal(problem.start, problem.goal, r.path)
             and independent_recheck(problem, r.path),
         )
     return record
@@ -144,7 +146,7 @@ def benchmark(
     ompl_planners = tuple(ompl_planners or PLANNERS)
     names = [*ours, *(ompl_name(p) for p in ompl_planners)]
     records: dict[str, list[dict[str, Any]]] = {n: [] for n in names}
-    cases = orchard_problems(runs, seed)
+    cases = orchard_problems(runs, seed, endpoint_tries=1)
     direct = [direct_motion_valid(c.problem) for c in cases]
     for case in progress(cases, "peers"):
         for planner in ours:

@@ -1,7 +1,9 @@
 """`workbench bench planning`: the UR3 in seeded random orchard scenes (benchmarks.md).
 
-Every planner solves the same problems: scene i is `random_scene(seed + i)`, its X_end is chosen
-once (the same goal for every planner), and each planner's run is seeded with `seed + i`.
+Every planner solves the same problems: scene i is `random_scene(seed + i)`, its X_end
+candidates are drawn once (the same goals, in the same order, for every planner; a planner
+that exhausts its share of the budget moves on to the next, see `workbench.api.solve`), and
+each planner's run is seeded with `seed + i`.
 Every successful smoothed path is checked again, independently: a fresh world with no broad
 phase (every collision pair tested) at a five times finer edge resolution.
 """
@@ -18,6 +20,7 @@ import numpy as np
 
 from workbench.api import Problem, make_problem, solve
 from workbench.bench.common import BenchmarkOutput, progress, summarise
+from workbench.endpoint import EndpointOptions
 from workbench.planners import make_options
 from workbench.scene import random_scene
 from workbench.smoothing import SmoothingOptions
@@ -52,12 +55,18 @@ class Case:
     problem: Problem
 
 
-def orchard_problems(runs: int, seed: int) -> list[Case]:
-    """The benchmark's problems: scene i = random_scene(seed + i), X_end chosen once."""
+def orchard_problems(runs: int, seed: int, endpoint_tries: int | None = None) -> list[Case]:
+    """The benchmark's problems: scene i = random_scene(seed + i), its X_end candidates drawn
+    once (every planner meets the same ones). endpoint_tries: None for the pipeline's default."""
+    options = (
+        EndpointOptions()
+        if endpoint_tries is None
+        else EndpointOptions(endpoint_tries=endpoint_tries)
+    )
     cases = []
     for i in range(runs):
         scene = random_scene(seed + i)
-        problem = make_problem(scene, np.random.default_rng(seed + i))
+        problem = make_problem(scene, np.random.default_rng(seed + i), endpoint_options=options)
         cases.append(Case(i, seed + i, problem))
     return cases
 
@@ -65,11 +74,11 @@ def orchard_problems(runs: int, seed: int) -> list[Case]:
 ENDPOINT_ATOL = 1e-6  # rad: OMPL's goal threshold (peers); our planners end exactly on X_end
 
 
-def ends_at_start_and_goal(problem: Problem, path: np.ndarray) -> bool:
+def ends_at_start_and_goal(start: np.ndarray, goal: np.ndarray, path: np.ndarray) -> bool:
     return (
         path.shape[0] >= 2
-        and bool(np.allclose(path[0], problem.start, atol=ENDPOINT_ATOL, rtol=0.0))
-        and bool(np.allclose(path[-1], problem.goal, atol=ENDPOINT_ATOL, rtol=0.0))
+        and bool(np.allclose(path[0], start, atol=ENDPOINT_ATOL, rtol=0.0))
+        and bool(np.allclose(path[-1], goal, atol=ENDPOINT_ATOL, rtol=0.0))
     )
 
 
@@ -107,7 +116,8 @@ def run_planner(case: Case, planner: str, params: dict[str, Any]) -> dict[str, A
             tree_nodes=s["tree_nodes"],
             raw_cost=s["raw_path_cost_rad"],
             cost=s["path_cost_rad"],
-            recheck_ok=ends_at_start_and_goal(case.problem, result.smoothed_path)
+            endpoint_tries=s["endpoint_tries"],
+            recheck_ok=ends_at_start_and_goal(case.problem.start, result.goal, result.smoothed_path)
             and independent_recheck(case.problem, result.smoothed_path),
         )
     return record

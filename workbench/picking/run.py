@@ -23,7 +23,7 @@ import numpy as np
 
 from workbench import planners
 from workbench.api import PlanResult, Problem, make_robot, solve, split_params
-from workbench.endpoint import EndpointOptions, choose_endpoint
+from workbench.endpoint import EndpointOptions, endpoint_sequence
 from workbench.perceive import Perception, perceive
 from workbench.perception.cloud import CloudOptions
 from workbench.picking.errors import ErrorModel, ErrorSample, TrueArm
@@ -63,11 +63,12 @@ class PickOptions:
     its geometry, with the target where vision puts it; "perceived": the octree of the start
     image, which cannot see what the fruit and leaves hide). margin / self_margin (m):
     clearance the planner keeps from obstacles / between the arm's own links, absorbing the
-    joint error (not asked within 0.1 rad of the start). endpoint_tries: fresh X_end samples
-    when the planner exhausts its budget. success_tol_m: final TCP error for a successful
-    pick. approach_speed: open-loop approach speed (m/s). servo: the loop's options (d_bar is
-    set where the fruit still fits the image); by default it renders only the fruit's
-    neighbourhood after the first frame, which gives the same trajectory several times faster.
+    joint error (not asked within 0.1 rad of the start). endpoint_tries: X_end candidates
+    sharing the planner's budget (`--param endpoint_tries=N` overrides it). success_tol_m:
+    final TCP error for a successful pick. approach_speed: open-loop approach speed (m/s).
+    servo: the loop's options (d_bar is set where the fruit still fits the image); by default
+    it renders only the fruit's neighbourhood after the first frame, which gives the same
+    trajectory several times faster.
     """
 
     world: str = "true"
@@ -224,39 +225,28 @@ def pick(
             for a, b in zip(np.vstack([q, line])[:-1], line, strict=True)
         )
 
-    # 2-3. X_end around the estimated centre, then plan, shorten, smooth, time.
+    # 2-3. X_end around the estimated centre, then plan, shorten, smooth, time. A planner
+    # that exhausts its share of the budget gets a fresh X_end (another sample of the shell),
+    # up to `endpoint_tries` candidates (workbench.api.solve); every try counts in the pick.
     t0 = time.perf_counter()
-    # A planner that exhausts its budget gets a fresh X_end (another sample of the shell), up
-    # to `endpoint_tries` times; the time of every try counts in the pick.
-    planning_time = 0.0
-    for _ in range(opt.endpoint_tries):
-        endpoint = choose_endpoint(
-            estimated, robot, world.is_state_valid, q0, rng, endpoint_options, accept=approachable
-        )
-        problem = Problem(
-            scene=estimated,
-            world=world,
-            world_kind=opt.world,
-            space=planners.Space(robot.lower, robot.upper),
-            start=q0,
-            endpoint=endpoint,
-            endpoint_time_s=time.perf_counter() - t0,
-        )
-        plan = solve(
-            problem,
-            planner,
-            planner_options,
-            smoothing,
-            rng,
-            timing=timing,
-            seed=seed,
-            params=params,
-        )
-        planning_time += plan.stats.get("planning_time_s", 0.0) + plan.stats.get(
-            "smoothing_time_s", 0.0
-        )
-        if plan.status != "budget_exhausted":
-            break
+    endpoints = endpoint_sequence(
+        estimated, robot, world.is_state_valid, q0, rng, endpoint_options, accept=approachable
+    )
+    problem = Problem(
+        scene=estimated,
+        world=world,
+        world_kind=opt.world,
+        space=planners.Space(robot.lower, robot.upper),
+        start=q0,
+        endpoint=endpoints[0],
+        endpoint_time_s=time.perf_counter() - t0,
+        endpoints=endpoints,
+        endpoint_tries=endpoint_kw.get("endpoint_tries", opt.endpoint_tries),
+    )
+    plan = solve(
+        problem, planner, planner_options, smoothing, rng, timing=timing, seed=seed, params=params
+    )
+    planning_time = plan.stats.get("planning_time_s", 0.0) + plan.stats.get("smoothing_time_s", 0.0)
     trial = replace(trial, plan=plan, planning_time=planning_time, perception=seen, errors=errors)
     if not plan.success:
         return trial.failed(PickFailure.PLANNING_FAILED)
