@@ -144,6 +144,24 @@ def split_params(params: Mapping[str, Any]) -> tuple[dict, dict, dict, dict, dic
     return groups
 
 
+def typed_plan_params(planner: str, raw: Mapping[str, str]) -> dict[str, Any]:
+    """`key=value` strings -> typed options: the planner's by its options dataclass, the
+    pipeline's (endpoint, smoothing, timing) by theirs; resolution and voxel as floats."""
+    from workbench.planners.registry import field_types, parse_value, typed_params
+
+    planner_raw, endpoint_raw, smoothing_raw, timing_raw, pipeline_raw = split_params(raw)
+    typed = typed_params(planner, planner_raw)
+    for options_type, group in (
+        (EndpointOptions, endpoint_raw),
+        (SmoothingOptions, smoothing_raw),
+        (TimingOptions, timing_raw),
+    ):
+        fields = field_types(options_type)
+        typed.update({k: parse_value(k, v, fields[k]) for k, v in group.items()})
+    typed.update({k: parse_value(k, v, float) for k, v in pipeline_raw.items()})  # metres, rad
+    return typed
+
+
 def make_robot(scene: Scene) -> UR3:
     return UR3(pose_from_xyz_rpy(scene.robot.base_position, scene.robot.base_rpy))
 

@@ -95,6 +95,8 @@ def benchmark(runs: int, seed: int, methods, jobs: int = 2) -> tuple[list, dict]
 
 
 def run(args: argparse.Namespace) -> int:
+    if getattr(args, "param", None):
+        raise ValueError("--param is not supported by bench harvest (the methods use defaults)")
     runs = args.runs if args.runs is not None else 100
     jobs = getattr(args, "jobs", None) or 2
     methods = tuple(getattr(args, "methods", None) or METHODS)

@@ -11,6 +11,7 @@ phase (every collision pair tested) at a five times finer edge resolution.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import logging
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -18,10 +19,10 @@ from typing import Any
 
 import numpy as np
 
-from workbench.api import Problem, make_problem, solve
+from workbench.api import Problem, make_problem, solve, split_params, typed_plan_params
 from workbench.bench.common import BenchmarkOutput, progress, summarise
 from workbench.endpoint import EndpointOptions
-from workbench.planners import make_options
+from workbench.planners import make_options, parse_param_strings
 from workbench.scene import random_scene
 from workbench.smoothing import SmoothingOptions
 from workbench.world.arm import ArmWorld
@@ -95,13 +96,15 @@ def independent_recheck(problem: Problem, path: np.ndarray) -> bool:
     return True
 
 
-def run_planner(case: Case, planner: str, params: dict[str, Any]) -> dict[str, Any]:
+def run_planner(
+    case: Case, planner: str, params: dict[str, Any], smoothing: SmoothingOptions | None = None
+) -> dict[str, Any]:
     options = make_options(planner, **params)
     result = solve(
         case.problem,
         planner,
         options,
-        SmoothingOptions(),
+        smoothing or SmoothingOptions(),
         np.random.default_rng(case.seed),
         seed=case.seed,
     )
@@ -157,16 +160,37 @@ def _count_statuses(records: Sequence[dict[str, Any]]) -> dict[str, int]:
 
 
 def benchmark(
-    runs: int, seed: int, planners: Sequence[str], params: dict[str, dict[str, Any]] | None = None
+    runs: int,
+    seed: int,
+    planners: Sequence[str],
+    params: dict[str, dict[str, Any]] | None = None,
+    *,
+    endpoint: dict[str, Any] | None = None,
+    smoothing: SmoothingOptions | None = None,
 ) -> tuple[list[dict[str, Any]], dict[str, list[dict[str, Any]]]]:
-    """Rows (one per planner) and the per-run records."""
+    """Rows (one per planner) and the per-run records. params: planner -> its options;
+    endpoint: `EndpointOptions` for every problem; smoothing: for every planner."""
     params = params or {}
-    cases = orchard_problems(runs, seed)
+    cases = orchard_problems(runs, seed, **(endpoint or {}))
     records: dict[str, list[dict[str, Any]]] = {p: [] for p in planners}
     for case in progress(cases, "planning"):
         for planner in planners:
-            records[planner].append(run_planner(case, planner, params.get(planner, {})))
+            record = run_planner(case, planner, params.get(planner, {}), smoothing)
+            records[planner].append(record)
     return [summarise_runs(p, records[p]) for p in planners], records
+
+
+def parse_bench_params(pairs: Sequence[str]) -> tuple[dict[str, Any], dict, SmoothingOptions]:
+    """`--param key=value`: endpoint options (e.g. `endpoint_tries=1`) apply to every problem,
+    smoothing switches to every planner, planner options to IRRT; anything else is refused."""
+    typed = typed_plan_params("irrt", parse_param_strings(list(pairs)))
+    planner_kw, endpoint_kw, smoothing_kw, timing_kw, pipeline_kw = split_params(typed)
+    refused = sorted({**timing_kw, **pipeline_kw})
+    if refused:
+        raise ValueError(f"--param {', '.join(refused)}: not supported by bench planning")
+    make_options("irrt", **planner_kw)  # validate before any work
+    EndpointOptions(**endpoint_kw)
+    return planner_kw, endpoint_kw, SmoothingOptions(**smoothing_kw)
 
 
 def _for_display(row: dict[str, Any]) -> dict[str, Any]:
@@ -182,9 +206,21 @@ def run(args: argparse.Namespace) -> int:
     seed = args.seed if args.seed is not None else 0
     out_dir = args.out or "out/bench-planning"
     planners = tuple(getattr(args, "planners", None) or PLANNERS)
-    rows, records = benchmark(runs, seed, planners)
+    irrt_kw, endpoint_kw, smoothing = parse_bench_params(getattr(args, "param", None) or [])
+    rows, records = benchmark(
+        runs, seed, planners, {"irrt": irrt_kw}, endpoint=endpoint_kw, smoothing=smoothing
+    )
     output = BenchmarkOutput(
-        "planning", out_dir, {"runs": runs, "seed": seed, "planners": planners}
+        "planning",
+        out_dir,
+        {
+            "runs": runs,
+            "seed": seed,
+            "planners": planners,
+            "irrt_params": irrt_kw,
+            "endpoint_params": endpoint_kw,
+            "smoothing_params": dataclasses.asdict(smoothing),
+        },
     )
     display = [_for_display(r) for r in rows]
 

@@ -156,6 +156,8 @@ def plot_velocities(fig, r: SimResult) -> None:
 
 def run(args: Any) -> int:
     """Entry point for `workbench bench servo` (an argparse Namespace with runs, seed, out)."""
+    if getattr(args, "param", None):
+        raise ValueError("--param is not supported by bench servo")
     runs = 20 if getattr(args, "runs", None) is None else int(args.runs)
     seed = 0 if getattr(args, "seed", None) is None else int(args.seed)
     out = getattr(args, "out", None) or "out/bench-servo"

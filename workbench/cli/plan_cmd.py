@@ -31,15 +31,9 @@ def add_parser(subparsers) -> None:
 
 
 def parse_params(planner: str, pairs: list[str]) -> dict:
-    """--param key=value strings -> typed options: planner options by the planner's options
-    dataclass, the pipeline's (endpoint, smoothing, timing) by theirs."""
-    import dataclasses
-
-    from workbench.api import split_params
+    """--param key=value strings -> typed options (`workbench.api.typed_plan_params`)."""
+    from workbench.api import typed_plan_params
     from workbench.cli import InvalidInput
-    from workbench.endpoint import EndpointOptions
-    from workbench.planners.registry import parse_value, typed_params
-    from workbench.smoothing import SmoothingOptions, TimingOptions
 
     raw: dict[str, str] = {}
     for pair in pairs:
@@ -47,17 +41,7 @@ def parse_params(planner: str, pairs: list[str]) -> dict:
         if not sep or not key:
             raise InvalidInput(f"--param {pair!r}: expected KEY=VALUE")
         raw[key.strip()] = value
-    planner_raw, endpoint_raw, smoothing_raw, timing_raw, pipeline_raw = split_params(raw)
-    typed = typed_params(planner, planner_raw)
-    for options_type, group in (
-        (EndpointOptions, endpoint_raw),
-        (SmoothingOptions, smoothing_raw),
-        (TimingOptions, timing_raw),
-    ):
-        fields = {f.name: f.type for f in dataclasses.fields(options_type)}
-        typed.update({k: parse_value(k, v, fields[k]) for k, v in group.items()})
-    typed.update({k: parse_value(k, v, float) for k, v in pipeline_raw.items()})  # metres, rad
-    return typed
+    return typed_plan_params(planner, raw)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -53,11 +53,16 @@ def make_planner(name: str, **options: Any) -> Planner:
     return _planner_class(name)(make_options(name, **options))
 
 
+def field_types(options_type: type) -> dict[str, Any]:
+    """Field name -> resolved type of an options dataclass (its annotations are strings under
+    `from __future__ import annotations`)."""
+    return typing.get_type_hints(options_type)
+
+
 def parse_value(key: str, raw: str, annotation: Any) -> Any:
     """The string `raw` of option `key` parsed by the type `annotation` (bool/int/float,
     optionally None; anything else is kept as the stripped string)."""
-    hint = annotation if not isinstance(annotation, str) else eval(annotation, vars(typing))  # noqa: S307
-    args = typing.get_args(hint) if isinstance(hint, types.UnionType) else (hint,)
+    args = typing.get_args(annotation) if isinstance(annotation, types.UnionType) else (annotation,)
     text = raw.strip()
     if text.lower() in ("none", "null") and type(None) in args:
         return None
@@ -92,8 +97,9 @@ def typed_params(name: str, params: dict[str, str | float | int | bool]) -> dict
             f"unknown option(s) {', '.join(unknown)} for planner {name!r}: "
             f"allowed {', '.join(sorted(known))}"
         )
+    types_ = field_types(_planner_class(name).options_type)
     return {
-        key: parse_value(key, value, known[key].type) if isinstance(value, str) else value
+        key: parse_value(key, value, types_[known[key].name]) if isinstance(value, str) else value
         for key, value in params.items()
     }
 
