@@ -6,7 +6,8 @@ Baselines use OMPL's default goal bias 0.05. The improved RRT's cost is that of 
 path (greedy shortcut + B-spline, as in the paper); every baseline row gives its raw cost and
 its cost after the same smoothing. The asymptotically optimal planners run in two modes:
 `first` (stop at the first solution) and `budget` (refine up to `--budget-samples` samples,
-default 2000, the paper's order of magnitude).
+default 2266: the mean sample count of the paper's RRT*-Connect row, the row its sample and
+time claims compare with; in this mode the samples ratio is IRRT's samples over that count).
 
 Point-space defaults (the paper gives none), for the 100 mm environments: step = 8 mm and an
 edge resolution of 0.5 mm (a sixteenth of the step, far below the 6-15 mm fruit radii, so no
@@ -34,7 +35,7 @@ log = logging.getLogger(__name__)
 DEFAULT_STEP_MM = 8.0
 DEFAULT_RESOLUTION_MM = 0.5
 DEFAULT_RUNS = 200
-DEFAULT_BUDGET_SAMPLES = 2000
+DEFAULT_BUDGET_SAMPLES = 2266  # the paper's Table 1: RRT*-Connect drew 2 266 samples
 DEFAULT_OUT = "out/bench-table1"
 SCENE_DIR = Path(__file__).resolve().parents[2] / "scenes" / "points"
 DEFAULT_ENVS = (SCENE_DIR / "table1-2d.json", SCENE_DIR / "table1-3d.json")

@@ -42,7 +42,7 @@ def add_parser(subparsers) -> None:
                 metavar="FILE",
                 help="a vsirrt-points/1 environment (repeatable; default: the two shipped ones)",
             )
-            q.add_argument("--step", type=float, default=None, help="steering step, mm (5)")
+            q.add_argument("--step", type=float, default=None, help="steering step, mm (8)")
             q.add_argument(
                 "--resolution", type=float, default=None, help="edge-check resolution, mm (0.5)"
             )
@@ -50,7 +50,7 @@ def add_parser(subparsers) -> None:
                 "--budget-samples",
                 type=int,
                 default=None,
-                help="sample budget of the `budget` mode (2000)",
+                help="sample budget of the `budget` mode (2266, the paper's RRT*-Connect)",
             )
         if name == "harvest":
             q.add_argument(

@@ -89,4 +89,9 @@ def summary(name: str, result) -> str:
             f"{len(result.shortcut_path)} after shortcut -> {cost:.3f} {unit} smoothed"
             + (" (B-spline fell back to the shortcut)" if s.get("smoothing_fell_back") else ""),
         ]
+    tries = s.get("endpoint_tries", 1)
+    if result.success and tries > 1:
+        lines.append(f"  X_end: candidate {tries} (the earlier ones exhausted their budget share)")
+    elif not result.success and "iterations" in s:
+        lines.append(f"  {s['iterations']} iterations spent on {tries} X_end candidate(s)")
     return "\n".join(lines)

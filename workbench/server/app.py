@@ -500,7 +500,10 @@ class Session:
             elif out.status == "goal_unreachable":
                 detail = "no camera pose in the X_end shell has a collision-free IK solution"
             elif out.status == "budget_exhausted":
-                detail = "the iteration budget ran out before the tree reached X_end"
+                tries = out.stats.get("endpoint_tries", 1)
+                detail = "the iteration budget ran out before the tree reached X_end" + (
+                    f" (shared by {tries} X_end candidates)" if tries > 1 else ""
+                )
             c.set_status(out.status, detail)
             c.set_stats(out.stats_rows())
             self.runs.append(

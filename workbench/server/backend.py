@@ -90,6 +90,7 @@ class Outcome:
             ("planning_time_s", "planning time (s)"),
             ("smoothing_time_s", "smoothing time (s)"),
             ("samples", "samples"),
+            ("endpoint_tries", "X_end candidates tried"),
             ("tree_nodes", "tree nodes"),
             ("collision_checks", "collision checks"),
             ("collided_samples", "colliding samples"),
