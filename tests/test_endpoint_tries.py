@@ -10,7 +10,7 @@ from workbench.scene import random_scene
 from workbench.smoothing import SmoothingOptions
 
 # random_scene(129)'s first X_end lies where neither IRRT nor RRT-Connect reaches it within
-# 20k iterations from any of 8 seeds, in either direction (found by the 300-scene survey).
+# 20k iterations from any of 4 seeds, in either direction (found by the 300-scene survey).
 UNREACHED = 129
 
 
