@@ -14,10 +14,10 @@ from typing import Any
 
 import numpy as np
 
-from workbench import planners
+from workbench import api, planners
+from workbench.endpoint import EndpointOptions
 from workbench.scene.model import PointScene, Scene
-
-SMOOTHING_KEYS = ("shortcut", "bspline")
+from workbench.smoothing import SmoothingOptions, TimingOptions
 
 
 @dataclass(kw_only=True)
@@ -105,17 +105,14 @@ class Outcome:
         return rows
 
 
-def split_params(params: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
-    planner_opts = {k: v for k, v in params.items() if k not in SMOOTHING_KEYS}
-    smoothing = {k: v for k, v in params.items() if k in SMOOTHING_KEYS}
-    return planner_opts, smoothing
-
-
 def validate_params(planner: str, params: dict[str, Any]) -> None:
-    """Raise ValueError (naming the option, its value and the allowed range) for bad options,
-    before any work starts."""
-    planner_opts, _ = split_params(params)
-    planners.make_options(planner, **planner_opts)
+    """Raise ValueError (naming the option, its value and the allowed range) for bad options
+    of any group (`workbench.api.split_params`), before any work starts."""
+    planner_kw, endpoint_kw, smoothing_kw, timing_kw, _ = api.split_params(params)
+    planners.make_options(planner, **planner_kw)
+    EndpointOptions(**endpoint_kw)
+    SmoothingOptions(**smoothing_kw)
+    TimingOptions(**timing_kw)
 
 
 def point_step(ps: PointScene) -> float:
@@ -135,8 +132,6 @@ def run_plan(
 ) -> Outcome:
     if isinstance(scene, PointScene):
         return _run_points(scene, planner, seed, params, callback, callback_every)
-    from workbench import api
-
     res = api.plan(
         scene,
         planner=planner,
@@ -177,7 +172,7 @@ def run_plan(
 def _run_points(ps, planner, seed, params, callback, callback_every) -> Outcome:
     from workbench.points_api import plan_points
 
-    planner_opts, smoothing = split_params(params)
+    planner_opts, _endpoint, smoothing, _timing, _pipeline = api.split_params(params)
     extent = float(max(b[1] - b[0] for b in ps.bounds))
     # Point scenes are compared on raw and shortcut lengths (paper Table 1): the page skips
     # the B-spline stage there, and checks edges at most every 0.5 units.
