@@ -357,3 +357,18 @@ def test_colliding_pairs_are_named_once_each(tab):
     session.controls.set_start_configuration(_colliding_start(session))
     out = _planned(session)
     assert len(out.colliding_links) == len(set(out.colliding_links)) > 0
+
+
+@pytest.mark.parametrize(
+    "params, named",
+    [
+        ({"gamma": 0.0}, "gamma"),
+        ({"endpoint_tries": 0}, "endpoint_tries"),
+        ({"fov": "wide"}, "fov"),
+    ],
+)
+def test_every_option_group_is_validated_before_planning(params, named):
+    from workbench.server.backend import validate_params
+
+    with pytest.raises(ValueError, match=named):
+        validate_params("irrt", params)
