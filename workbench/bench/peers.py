@@ -26,8 +26,11 @@ from workbench.peers import INSTALL_HINT, ompl_available
 
 log = logging.getLogger(__name__)
 
-OURS = ("irrt", "rrt-connect", "rrt", "rrt-star", "informed-rrt-star")
+OURS = ("irrt", "irrt+direct", "rrt-connect", "rrt", "rrt-star", "informed-rrt-star")
 OURS_ASYMPTOTICALLY_OPTIMAL = ("rrt-star", "informed-rrt-star")
+# Rows that are a planner with options: "irrt+direct" first tries the straight motion, as
+# BIT* does (`try_direct`, off in the paper's IRRT).
+VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {"irrt+direct": ("irrt", {"try_direct": True})}
 DEFAULT_RUNS = 50
 DEFAULT_BUDGET_S = 1.0
 DEFAULT_TIME_LIMIT_S = 10.0
@@ -149,8 +152,9 @@ def benchmark(
     cases = orchard_problems(runs, seed, endpoint_tries=1)
     direct = [direct_motion_valid(c.problem) for c in cases]
     for case in progress(cases, "peers"):
-        for planner in ours:
-            records[planner].append(run_planner(case, planner, {}))
+        for row in ours:
+            planner, params = VARIANTS.get(row, (row, {}))
+            records[row].append(run_planner(case, planner, params))
         for planner in ompl_planners:
             records[ompl_name(planner)].append(run_ompl(case, planner, options))
     rows = []

@@ -8,7 +8,7 @@ import numpy as np
 
 from workbench.planners._core import ProgressCallback, Run
 from workbench.planners.options import PlannerOptions
-from workbench.planners.result import PlanResult
+from workbench.planners.result import PlanResult, Status
 from workbench.planners.space import Space, ValidityChecker
 
 
@@ -46,6 +46,11 @@ class Planner:
         if bad is not None:
             run.new_tree(run.start)
             return run.result(bad, None)
+        if self.options.try_direct and run.check.motion(run.start, run.goal):
+            tree = run.new_tree(run.start)
+            run.add_node(tree, run.goal, 0, 0.0)
+            run.solution_found(space.distance(run.start, run.goal))
+            return run.result(Status.SUCCESS, np.stack([run.start, run.goal]))
         return self._solve(run, rng)
 
     def _solve(self, run: Run, rng: np.random.Generator) -> PlanResult:  # pragma: no cover

@@ -55,15 +55,21 @@ class PlannerOptions:
     2.3; the point-space benchmark sets its own, see workbench.bench.table1).
     max_iterations / max_samples: deterministic budgets (None = no sample budget).
     time_limit_s: optional wall-clock cap; exceeding it ends the run with status `timeout`.
+    try_direct: first check the straight start -> goal motion and return it when it is free,
+    as BIT* does by construction (not in the paper; off by default, so every planner runs
+    its own algorithm unless asked). The straight motion is the shortest path in any
+    (weighted) Euclidean metric, so this is right for the optimising planners too.
     """
 
     step: float = 0.2
     max_iterations: int = 20000
     max_samples: int | None = None
     time_limit_s: float | None = None
+    try_direct: bool = False
 
     def __post_init__(self) -> None:
         _positive("step", self.step)
+        _check("try_direct", self.try_direct, isinstance(self.try_direct, bool), "true or false")
         _count("max_iterations", self.max_iterations, optional=False)
         _count("max_samples", self.max_samples, optional=True)
         if self.time_limit_s is not None:

@@ -95,6 +95,8 @@ class Controls:
             }
             self.iterations = gui.add_number("iterations", 20000, min=100, max=500000, step=100)
             self.seed = gui.add_number("seed", 1, min=0, max=2**31 - 1, step=1)
+            # not in the paper: return the straight start -> X_end motion when it is free
+            self.try_direct = gui.add_checkbox("try straight motion first", False)
         with gui.add_folder("IRRT components"):
             self.components = {param: gui.add_checkbox(label, True) for label, param in COMPONENTS}
         with gui.add_folder("Actions"):
@@ -140,6 +142,7 @@ class Controls:
         planner = planner or self.planner.value
         out: dict[str, Any] = {s.param: float(self.sliders[s.param].value) for s in SLIDERS}
         out["max_iterations"] = int(self.iterations.value)
+        out["try_direct"] = bool(self.try_direct.value)
         for param, box in self.components.items():
             out[param] = bool(box.value)
         if planner != "irrt":
