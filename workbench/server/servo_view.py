@@ -48,34 +48,9 @@ class ServoView:
         with gui.add_folder("Servo"):
             self.image = gui.add_image(blank, label="camera", format="jpeg")
             self.caption = gui.add_markdown("")
-            empty = (np.zeros(1), np.zeros(1))
-            self.plot_px = gui.add_uplot(
-                empty,
-                (
-                    uplot.Series(label="t (s)"),
-                    uplot.Series(label="pixel error (px)", stroke="red", width=2),
-                ),
-                title="pixel error",
-                aspect=2.0,
-            )
-            self.plot_depth = gui.add_uplot(
-                empty,
-                (
-                    uplot.Series(label="t (s)"),
-                    uplot.Series(label="depth error (m)", stroke="blue", width=2),
-                ),
-                title="depth error",
-                aspect=2.0,
-            )
-            self.plot_speed = gui.add_uplot(
-                empty,
-                (
-                    uplot.Series(label="t (s)"),
-                    uplot.Series(label="camera speed (m/s)", stroke="green", width=2),
-                ),
-                title="camera speed",
-                aspect=2.0,
-            )
+            self.plot_px = _error_plot(gui, "pixel error", "pixel error (px)", "red")
+            self.plot_depth = _error_plot(gui, "depth error", "depth error (m)", "blue")
+            self.plot_speed = _error_plot(gui, "camera speed", "camera speed (m/s)", "green")
             self.summary = gui.add_markdown("")
         self.history: Any = None
         self.image_frames = 0  # images shown so far (tests)
@@ -252,3 +227,13 @@ def start_pick(session):
         )
 
     return session.jobs.submit(work, label="pick")
+
+
+def _error_plot(gui, title: str, label: str, stroke: str):
+    """An empty time plot of one quantity (filled as the servo runs)."""
+    return gui.add_uplot(
+        (np.zeros(1), np.zeros(1)),
+        (uplot.Series(label="t (s)"), uplot.Series(label=label, stroke=stroke, width=2)),
+        title=title,
+        aspect=2.0,
+    )
