@@ -12,6 +12,7 @@ install: $(STAMP)
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip uninstall --quiet --yes workbench 2>/dev/null || true  # the old dist name
 	$(BIN)/python -m pip install --quiet -e ".[test,peers]"
 	touch $(STAMP)
 

@@ -121,6 +121,7 @@ def machine_info() -> dict[str, Any]:
 
 
 _PACKAGES = {
+    "workbench": "workbench",  # this package (distribution vsirrt-workbench)
     "numpy": "numpy",
     "scipy": "scipy",
     "pinocchio": "pinocchio",

@@ -234,6 +234,7 @@ def _notes(rows: list[dict[str, Any]], best: dict[str, Any] | None, params: dict
 def run(args: argparse.Namespace) -> int:
     if not ompl_available():
         raise ValueError(INSTALL_HINT)
+    from workbench.bench import ompl_log
     from workbench.bench.common import BenchmarkOutput, markdown_table
     from workbench.peers.ompl_adapter import OmplOptions
     from workbench.world.arm import DEFAULT_RESOLUTION
@@ -262,6 +263,7 @@ def run(args: argparse.Namespace) -> int:
         "resolution_rad": DEFAULT_RESOLUTION,
         "ours": list(OURS),
     }
+    started = ompl_log.now()
     rows, records, direct = benchmark(runs, seed, options)
     params["direct_motion_valid"] = int(sum(direct))
     best = add_ratios(rows)
@@ -300,4 +302,15 @@ def run(args: argparse.Namespace) -> int:
     md = paths["md"].read_text(encoding="utf-8").splitlines()[:3]
     table = markdown_table([_for_display(r) for r in rows], COLUMNS)
     paths["md"].write_text("\n".join([*md, "", table, "", notes, ""]), encoding="utf-8")
+    ompl_log.write(
+        out_dir,
+        "bench-peers",
+        records,
+        seed=seed,
+        started=started,
+        params=params,
+        machine=output.machine,
+        time_limit_s=options.time_limit_s,
+        settings={name: VARIANTS[name][1] for name in records if name in VARIANTS},
+    )
     return 0, paths["md"].read_text(encoding="utf-8")

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from workbench.api import Problem, make_problem, solve, split_params, typed_plan_params
+from workbench.bench import ompl_log
 from workbench.bench.common import BenchmarkOutput, progress, summarise
 from workbench.endpoint import EndpointOptions
 from workbench.planners import make_options, parse_param_strings
@@ -207,6 +208,7 @@ def run(args: argparse.Namespace) -> int:
     out_dir = args.out or "out/bench-planning"
     planners = tuple(getattr(args, "planners", None) or PLANNERS)
     irrt_kw, endpoint_kw, smoothing = parse_bench_params(getattr(args, "param", None) or [])
+    started = ompl_log.now()
     rows, records = benchmark(
         runs, seed, planners, {"irrt": irrt_kw}, endpoint=endpoint_kw, smoothing=smoothing
     )
@@ -246,6 +248,16 @@ def run(args: argparse.Namespace) -> int:
         extra={"display_rows": display},
     )
     _rewrite_markdown_in_ms(paths["md"], output, display)
+    ompl_log.write(
+        out_dir,
+        "bench-planning",
+        records,
+        seed=seed,
+        started=started,
+        params=output.params,
+        machine=output.machine,
+        settings={"irrt": irrt_kw},
+    )
     return 0, paths["md"].read_text(encoding="utf-8")
 
 

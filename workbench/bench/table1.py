@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from workbench.bench.common import BenchmarkOutput, progress, summarise
+from workbench.resources import scene_path
 
 log = logging.getLogger(__name__)
 
@@ -37,7 +38,7 @@ DEFAULT_RESOLUTION_MM = 0.5
 DEFAULT_RUNS = 200
 DEFAULT_BUDGET_SAMPLES = 2266  # the paper's Table 1: RRT*-Connect drew 2 266 samples
 DEFAULT_OUT = "out/bench-table1"
-SCENE_DIR = Path(__file__).resolve().parents[2] / "scenes" / "points"
+SCENE_DIR = scene_path("points")
 DEFAULT_ENVS = (SCENE_DIR / "table1-2d.json", SCENE_DIR / "table1-3d.json")
 
 # (planner, mode) rows, in the order of the paper's table plus the extra baselines

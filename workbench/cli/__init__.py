@@ -39,8 +39,13 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from workbench import __version__
+
     parser = _Parser(prog="workbench", description=__doc__.splitlines()[0])
     parser.add_argument("-v", "--verbose", action="store_true", help="log debug messages")
+    parser.add_argument(
+        "--version", action="version", version=f"%(prog)s {__version__} (vsirrt-workbench)"
+    )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for _name, module_name in COMMANDS:
         try:

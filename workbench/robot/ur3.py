@@ -7,14 +7,14 @@ Names carry their frames (pinocchio's habit): ``oMf`` is the pose of frame f in 
 from __future__ import annotations
 
 from functools import cached_property
-from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
+from workbench.resources import asset_path
 from workbench.robot.ik import nearest_within_limits, rigid_inverse, solve_ik
 
-ASSETS = Path(__file__).resolve().parents[2] / "assets" / "ur3"
+ASSETS = asset_path("ur3")  # the repository's assets/ur3, shipped inside the package
 URDF_PATH = ASSETS / "ur3.urdf"
 SRDF_PATH = ASSETS / "ur3.srdf"
 

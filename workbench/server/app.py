@@ -53,9 +53,10 @@ def _slug(name: str) -> str:
 
 def default_scene() -> Scene:
     """The built-in demo scene: `scenes/demo.json` when present, else a seeded orchard."""
+    from workbench.resources import scene_path
     from workbench.scene import load_scene, random_scene
 
-    demo = Path(__file__).resolve().parents[2] / "scenes" / "demo.json"
+    demo = scene_path("demo.json")
     if demo.exists():
         return load_scene(demo)
     return random_scene(DEFAULT_SCENE_SEED)
