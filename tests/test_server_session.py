@@ -193,8 +193,8 @@ def test_export_writes_the_result_json_and_the_paths_csv(tab):
     client, session = tab
     out = _planned(session)
     client.click(session.controls.buttons["Export"])
-    assert wait_until(lambda: len(session.exported) == 2)
-    result, csv_path = session.exported
+    assert wait_until(lambda: len(session.exported) == 4)
+    result, csv_path = session.exported[:2]
     doc = json.loads(result.read_text())
     assert doc["format"] == "vsirrt-result/1" and doc["status"] == "success"
     assert np.allclose(doc["smoothed_path"], out.smoothed_path)
@@ -202,6 +202,25 @@ def test_export_writes_the_result_json_and_the_paths_csv(tab):
     assert rows[0].startswith("stage,index,x0")
     n = len(out.path) + len(out.shortcut_path) + len(out.smoothed_path)
     assert len(rows) == 1 + n
+
+
+def test_export_includes_the_tree_and_the_timed_trajectory(tab):
+    client, session = tab
+    out = _planned(session)
+    client.click(session.controls.buttons["Export"])
+    assert wait_until(lambda: len(session.exported) == 4)
+    result, _, traj_csv, traj_json = session.exported
+    tree = json.loads(result.read_text())["tree"]
+    assert np.allclose(tree["nodes"], out.tree.nodes)
+    assert tree["parent"] == out.tree.parents.tolist()
+    assert tree["tree_id"] == out.tree.tree_ids.tolist()
+    assert len(tree["collided"]) == len(out.tree.collided)
+    assert traj_csv.name.endswith("-trajectory.csv") and traj_json.name.endswith("-trajectory.json")
+    points = json.loads(traj_json.read_text())["points"]
+    assert np.allclose([p["positions"] for p in points][-1], out.trajectory[-1, 1:])
+    assert len(traj_csv.read_text().splitlines()) == 1 + len(points)
+    for path in session.exported:
+        assert path.name in session.controls.message.content
 
 
 def test_random_scene_button_loads_the_seeded_scene(tab):

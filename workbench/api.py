@@ -64,6 +64,7 @@ class PlanResult:
     world_kind: str = "true"
     world: ArmWorld | None = field(default=None, repr=False, compare=False)
     trajectory: np.ndarray | None = None  # (k, 7): t, q (6,) after time parameterisation
+    velocities: np.ndarray | None = None  # (k, 6): joint velocities (rad/s) at those rows
 
     @property
     def success(self) -> bool:
@@ -113,6 +114,7 @@ class OptimisedPath:
     trajectory: np.ndarray
     duration_s: float
     max_joint_speed: float
+    velocities: np.ndarray  # (k, 6) rad/s at the trajectory's rows
 
 
 def optimise(
@@ -131,6 +133,7 @@ def optimise(
         trajectory=np.column_stack([trajectory.times, trajectory.positions]),
         duration_s=trajectory.duration,
         max_joint_speed=trajectory.max_joint_speed,
+        velocities=trajectory.waypoint_velocities(),
     )
 
 
@@ -357,6 +360,7 @@ def solve(
         world_kind=problem.world_kind,
         world=checker,
         trajectory=optimised.trajectory,
+        velocities=optimised.velocities,
     )
 
 

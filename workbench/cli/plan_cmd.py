@@ -20,6 +20,17 @@ def add_parser(subparsers) -> None:
     p.add_argument("--world", default="true", choices=("true", "perceived"))
     p.add_argument("--json", metavar="FILE|-", help="write the result JSON to FILE or stdout")
     p.add_argument(
+        "--tree",
+        action="store_true",
+        help="add the planner's tree (nodes, parent, tree_id, collided) to the result JSON",
+    )
+    p.add_argument(
+        "--trajectory",
+        metavar="FILE",
+        help="write the timed trajectory: .csv (t, positions, velocities) or .json (shaped like "
+        "ROS trajectory_msgs/JointTrajectory)",
+    )
+    p.add_argument(
         "--param",
         action="append",
         default=[],
@@ -45,10 +56,14 @@ def parse_params(planner: str, pairs: list[str]) -> dict:
 
 
 def run(args: argparse.Namespace) -> int:
+    from workbench.cli import InvalidInput
     from workbench.scene import PointScene, load_any
 
+    check_outputs(args)
     scene = load_any(args.scene)
     params = parse_params(args.planner, args.param)
+    if args.trajectory and isinstance(scene, PointScene):
+        raise InvalidInput("--trajectory: point scenes have no timed trajectory (arm scenes do)")
     if isinstance(scene, PointScene):
         from workbench.points_api import plan_points
 
@@ -58,15 +73,56 @@ def run(args: argparse.Namespace) -> int:
 
         result = plan(scene, planner=args.planner, seed=args.seed, world=args.world, **params)
     if args.json == "-":
-        sys.stdout.write(result.to_json_text())
+        sys.stdout.write(result_text(result, args.tree))
     else:
         print(summary(scene.name, result))
         if args.json:
             from workbench.scene.io import write_text_atomic
 
-            write_text_atomic(args.json, result.to_json_text())
+            write_text_atomic(args.json, result_text(result, args.tree))
             print(f"result written to {args.json}")
+    if args.trajectory:
+        write_trajectory(args.trajectory, result, quiet=args.json == "-")
     return 0 if result.success else 1
+
+
+def check_outputs(args: argparse.Namespace) -> None:
+    """Refuse output options that cannot work before any planning starts (exit 2)."""
+    from workbench.cli import InvalidInput
+
+    if args.tree and not args.json:
+        raise InvalidInput("--tree: adds the tree to the result JSON; give --json FILE|- too")
+    if args.trajectory:
+        from workbench.trajectory_export import check_suffix
+
+        try:
+            check_suffix(args.trajectory)
+        except ValueError as exc:
+            raise InvalidInput(str(exc)) from None
+
+
+def result_text(result, tree: bool) -> str:
+    """The result JSON; with `tree`, plus `tree` (null when the planner never ran)."""
+    import json
+
+    doc = result.to_json()
+    if tree:
+        doc["tree"] = None if result.raw is None else result.raw.tree.to_json()
+    return json.dumps(doc, indent=1) + "\n"
+
+
+def write_trajectory(path: str, result, quiet: bool) -> None:
+    """The timed trajectory file of a successful run (none is written otherwise)."""
+    from workbench import trajectory_export
+
+    if not result.success or result.trajectory is None:
+        print(f"no trajectory written to {path}: the run did not succeed", file=sys.stderr)
+        return
+    trajectory_export.write(
+        path, trajectory_export.TimedPoints.from_rows(result.trajectory, result.velocities)
+    )
+    if not quiet:
+        print(f"trajectory written to {path}")
 
 
 def summary(name: str, result) -> str:

@@ -66,6 +66,15 @@ class Tree:
     tree_ids: np.ndarray
     collided: np.ndarray
 
+    def to_json(self) -> dict[str, list]:
+        """The result JSON's `tree` field (interfaces.md): nodes, parent, tree_id, collided."""
+        return {
+            "nodes": np.asarray(self.nodes, dtype=float).tolist(),
+            "parent": np.asarray(self.parents, dtype=int).tolist(),
+            "tree_id": np.asarray(self.tree_ids, dtype=int).tolist(),
+            "collided": np.asarray(self.collided, dtype=float).tolist(),
+        }
+
     def edges(self) -> np.ndarray:
         """(e, 2, d) parent -> child segments."""
         child = np.flatnonzero(self.parents >= 0)

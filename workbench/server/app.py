@@ -253,7 +253,9 @@ class Session:
         return [path]
 
     def export(self) -> list[Path]:
-        """The last plan's result as `vsirrt-result/1` JSON and its paths as CSV."""
+        """The last plan's result as `vsirrt-result/1` JSON (with its tree), its paths as CSV
+        and, for an arm plan that succeeded, the timed trajectory as CSV and JointTrajectory
+        JSON."""
         import json
 
         o = self.outcome
@@ -265,10 +267,12 @@ class Session:
             [
                 (f"{stem}-result.json", (json.dumps(o.to_json(), indent=1) + "\n").encode()),
                 (f"{stem}-paths.csv", o.to_csv().encode()),
+                *o.trajectory_files(stem),
             ]
         )
+        names = [p.name for p in paths]
         self.controls.show_message(
-            f"exported {paths[0].name} and {paths[1].name} to {paths[0].parent} "
+            f"exported {', '.join(names[:-1])} and {names[-1]} to {paths[0].parent} "
             "(and sent as downloads)"
         )
         return paths

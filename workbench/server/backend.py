@@ -48,6 +48,24 @@ class Outcome:
         return self.status == "success"
 
     def to_json(self) -> dict[str, Any]:
+        """The result document, with the planner's `tree` (null when the planner never ran)."""
+        doc = self._result_json()
+        doc["tree"] = None if self.tree is None else self.tree.to_json()
+        return doc
+
+    def trajectory_files(self, stem: str) -> list[tuple[str, bytes]]:
+        """The timed trajectory as `<stem>-trajectory.csv` and `.json` (arm runs that succeeded;
+        none otherwise), in `workbench.trajectory_export`'s formats."""
+        res = self.result
+        if not self.success or res is None or res.trajectory is None or res.velocities is None:
+            return []
+        from workbench import trajectory_export
+
+        points = trajectory_export.TimedPoints.from_rows(res.trajectory, res.velocities)
+        names = (f"{stem}-trajectory.csv", f"{stem}-trajectory.json")
+        return [(n, trajectory_export.file_text(n, points).encode()) for n in names]
+
+    def _result_json(self) -> dict[str, Any]:
         if self.result is not None:
             return self.result.to_json()
 

@@ -80,6 +80,27 @@ class Trajectory:
         t = np.append(np.arange(0.0, self.duration, dt), self.duration)
         return t, np.array([self.position_at(x) for x in t])
 
+    def waypoint_velocities(self) -> np.ndarray:
+        """(n, d) joint velocities (rad/s) at the waypoints `positions`, for replaying the
+        trajectory on a controller that interpolates positions and velocities.
+
+        The speed along the path at waypoint k is its junction speed (`v_entry[k]`, and 0 at the
+        end); the direction is the mean of the incoming and outgoing segments' unit directions
+        (the polyline turns there by at most `corner_angle_deg`, or the speed is 0). Each of the
+        two directions keeps every joint within its velocity limit at that speed (the junction
+        speed is capped by both segments), so their mean does too.
+        """
+        q = self.positions
+        velocities = np.zeros_like(q, dtype=np.float64)
+        if q.shape[0] < 2:
+            return velocities
+        delta = np.diff(q, axis=0)
+        length = np.linalg.norm(delta, axis=1, keepdims=True)
+        unit = np.divide(delta, length, out=np.zeros_like(delta), where=length > 0)
+        speed = np.append(self.v_entry, 0.0)
+        direction = 0.5 * (np.vstack([unit[:1], unit]) + np.vstack([unit, unit[-1:]]))
+        return speed[:, None] * direction + 0.0  # + 0.0: no -0.0 where the arm is at rest
+
     def position_at(self, t: float) -> np.ndarray:
         """(d,) position at time t (clamped to [0, duration])."""
         if t <= 0.0 or self.positions.shape[0] == 1:
