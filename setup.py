@@ -7,7 +7,7 @@ repository layout wants them; the wheel and the editable install map them to the
 data package). Everything else is in pyproject.toml.
 """
 
-from setuptools import find_namespace_packages, find_packages, setup
+from setuptools import find_namespace_packages, setup
 
 DATA_FOLDERS = {"workbench._assets": "assets", "workbench._scenes": "scenes"}
 
@@ -23,8 +23,13 @@ data_packages = [
     )
 ]
 
+# Namespace discovery, as pyproject's `packages.find` did: a sub-package needs no __init__.py.
+code_packages = find_namespace_packages(
+    include=["workbench", "workbench.*"], exclude=["*__pycache__*"]
+)
+
 setup(
-    packages=[*find_packages(include=["workbench", "workbench.*"]), *data_packages],
+    packages=[*code_packages, *data_packages],
     package_dir=DATA_FOLDERS,
     package_data={name: ["*"] for name in data_packages},
 )

@@ -210,3 +210,21 @@ def test_bench_peers_log_round_trips_with_ours_and_ompls_planners(tmp_path):
     assert counts == {row["planner"]: 1 for row in rows}
     assert {"ompl:RRTConnect", "ompl:BITstar", "irrt"} <= set(counts)
     assert con.execute("SELECT timelimit FROM experiments").fetchone() == (1.0,)
+
+
+def test_numpy_scalars_are_written_as_plain_values(tmp_path):
+    import numpy as np
+
+    record = {
+        "success": np.bool_(True),
+        "status": "success",
+        "plan_time_s": np.float64(0.5),
+        "total_time_s": 1.0,
+        "collision_checks": np.int64(12),
+        "recheck_ok": np.bool_(False),
+    }
+    con = to_database(
+        ompl_log.write(tmp_path, "x", {"irrt": [record]}, seed=0, started=STARTED), tmp_path
+    )
+    row = con.execute("SELECT solved, time, collision_checks, correct_solution FROM runs")
+    assert row.fetchone() == (1, 0.5, 12, 0)

@@ -45,6 +45,8 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 FILE_NAME = "ompl.log"
 LIBRARY = "vsirrt-workbench"
 
@@ -114,12 +116,12 @@ def _value(value: Any) -> str:
     """One field as OMPL writes it: booleans 0/1, full-precision reals, empty for no value."""
     if value is None:
         return ""
-    if isinstance(value, bool):
+    if isinstance(value, bool | np.bool_):
         return str(int(value))
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        return repr(value) if math.isfinite(value) else ""
+    if isinstance(value, int | np.integer):
+        return str(int(value))
+    if isinstance(value, float | np.floating):
+        return repr(float(value)) if math.isfinite(value) else ""
     text = str(value)
     if "; " in text or "\n" in text:  # the reader splits runs on "; " and lines
         raise ValueError(f"ompl.log: value {text!r} contains '; ' or a newline")
