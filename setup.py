@@ -31,5 +31,8 @@ code_packages = find_namespace_packages(
 setup(
     packages=[*code_packages, *data_packages],
     package_dir=DATA_FOLDERS,
-    package_data={name: ["*"] for name in data_packages},
+    package_data={
+        "": ["*.urdf", "*.json", "*.md"],  # data files beside the code, in any package
+        **{name: ["*"] for name in data_packages},  # every file of assets/ and scenes/
+    },
 )
