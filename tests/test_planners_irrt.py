@@ -219,9 +219,13 @@ def test_density_reduction_rejects_with_the_papers_fixed_step():
 
 
 def test_density_reduction_never_fires_with_clamped_steering_seeds():
+    # the rule's query runs here although IRRT skips it by default under clamped steering
+    class IRRTAlwaysQuerying(IRRT):
+        skip_futile_density = False
+
     w = maze_2d()
     for seed in range(3):
-        res = make_planner("irrt", step=5.0, steer="clamped").plan(
+        res = IRRTAlwaysQuerying(IRRTOptions(step=5.0, steer="clamped")).plan(
             w.space, w, MAZE_START, MAZE_GOAL, np.random.default_rng(seed)
         )
         assert res.success and res.stats.density_rejected == 0

@@ -23,15 +23,20 @@ from workbench.planners.space import Space, ValidityChecker
 
 ProgressCallback = Callable[[Progress], "bool | None"]
 
+# Trees up to this size are searched by one exact scan; larger ones by the screened search
+# (measured crossover on 6-D trees: about 1000 nodes).
+BRUTE_FORCE_MAX = 512
+
 
 class Nodes:
     """One tree: a growing preallocated (capacity, d) array with parents and costs.
 
     Nearest-neighbour queries are brute force, vectorised with numpy: for the tree sizes
     sampling planners reach here (up to ~20k nodes) that beats a kd-tree rebuilt on insertion.
-    `nearest` screens with ||y||^2 - 2 y.q (one matrix-vector product, y = the weighted
-    coordinates) and settles the near-ties of that screen exactly, so it returns what the
-    plain ||y - q||^2 scan returns, three times faster on large trees.
+    Small trees (up to `BRUTE_FORCE_MAX` nodes, most plans) get one plain ||y - q||^2 scan and
+    its argmin. Larger ones are screened with ||y||^2 - 2 y.q (one matrix-vector product, y =
+    the weighted coordinates), the near-ties of that screen settled exactly, so it returns what
+    the plain scan returns, three times faster on large trees.
     """
 
     def __init__(self, dim: int, weights: np.ndarray, capacity: int = 1024) -> None:
@@ -86,6 +91,23 @@ class Nodes:
     def nearest(self, q: np.ndarray) -> tuple[int, float]:
         """Index of the node nearest q (d,), and its distance (the lowest index on a tie)."""
         n = self.n
+        if n <= BRUTE_FORCE_MAX:
+            return self._nearest_exact(q, n)
+        return self._nearest_screened(q, n)
+
+    def _nearest_exact(self, q: np.ndarray, n: int) -> tuple[int, float]:
+        # one fused squared-distance pass and its argmin: at small trees the screen's extra
+        # passes cost more than they save
+        diff = self.x[:n] - q
+        if self._w2 is None:
+            i = int(np.einsum("ij,ij->i", diff, diff).argmin())
+            r = diff[i]
+            return i, math.sqrt(float(r @ r))
+        i = int(((diff * diff) @ self._w2).argmin())
+        r = diff[i]
+        return i, math.sqrt(float((r * r) @ self._w2))
+
+    def _nearest_screened(self, q: np.ndarray, n: int) -> tuple[int, float]:
         qy = q if self._w is None else q * self._w
         screen = self.y[:n] @ qy  # ||y - q||^2 - ||q||^2 = ||y||^2 - 2 y.q
         screen *= -2.0
@@ -183,11 +205,14 @@ class Run:
         self.first_samples: int | None = None
         self.best_cost = math.inf
         self.p_out = float("nan")
-        self.p_out_trace: list[float] = []
-        # global node log (insertion order) for the drawn tree and progress snapshots
-        self.log_x: list[np.ndarray] = []
-        self.log_parent: list[int] = []
+        # P_out per iteration, run-length encoded: (first iteration, value) at each change,
+        # expanded in the result (P_out changes only when alpha does, eq. 4)
+        self._p_out_changes: list[tuple[int, float]] = []
+        # global node log (insertion order) for the drawn tree and progress snapshots: which
+        # tree and which index in it (the coordinates stay in the trees), parent at insertion
         self.log_tree: list[int] = []
+        self.log_index: list[int] = []
+        self.log_parent: list[int] = []
         self.collided: list[np.ndarray] = []
         self._sent_nodes = 0
         self._sent_collided = 0
@@ -202,12 +227,36 @@ class Run:
         return tree
 
     def add_node(self, tree: Nodes, x: np.ndarray, parent: int, cost: float) -> int:
-        gid = len(self.log_x)
+        gid = len(self.log_tree)
         i = tree.add(x, parent, cost, gid)
-        self.log_x.append(tree.x[i].copy())
-        self.log_parent.append(-1 if parent < 0 else int(tree.gid[parent]))
         self.log_tree.append(tree.tid)
+        self.log_index.append(i)
+        self.log_parent.append(-1 if parent < 0 else int(tree.gid[parent]))
         return i
+
+    def set_p_out(self, p_out: float) -> None:
+        """P_out of the current iteration (IRRT's trace, eqs. 3-4)."""
+        if p_out != self.p_out or not self._p_out_changes:
+            self._p_out_changes.append((self.iterations, p_out))
+        self.p_out = p_out
+
+    def p_out_trace(self) -> np.ndarray:
+        """(iterations,) P_out of every iteration (empty for planners without one)."""
+        changes = self._p_out_changes
+        if not changes:
+            return np.zeros(0)
+        starts = [k for k, _ in changes] + [self.iterations]
+        counts = np.diff(np.array(starts, dtype=np.int64))
+        return np.repeat(np.array([p for _, p in changes], dtype=np.float64), counts)
+
+    def log_nodes(self, lo: int, hi: int) -> np.ndarray:
+        """(hi - lo, d) coordinates of the logged nodes lo..hi-1, in insertion order."""
+        out = np.empty((hi - lo, self.dim))
+        for tree in self.trees:
+            gid = tree.gid[: tree.n]
+            mine = (gid >= lo) & (gid < hi)
+            out[gid[mine] - lo] = tree.x[: tree.n][mine]
+        return out
 
     def record_collision(self, x: np.ndarray) -> None:
         self.colliding += 1
@@ -228,6 +277,15 @@ class Run:
             return False
         return not (o.max_samples is not None and self.samples >= o.max_samples)
 
+    def running(self) -> bool:
+        """The loop condition of every planner: budgets left and not timed out."""
+        o = self.options
+        if self.iterations >= o.max_iterations:
+            return False
+        if o.max_samples is not None and self.samples >= o.max_samples:
+            return False
+        return self.deadline is None or time.perf_counter() <= self.deadline
+
     def timed_out(self) -> bool:
         return self.deadline is not None and time.perf_counter() > self.deadline
 
@@ -240,12 +298,12 @@ class Run:
 
     def _call_back(self) -> bool:
         n0, c0 = self._sent_nodes, self._sent_collided
-        n1, c1 = len(self.log_x), len(self.collided)
+        n1, c1 = len(self.log_tree), len(self.collided)
         snap = Progress(
             iteration=self.iterations,
             samples=self.samples,
             tree_nodes=n1,
-            new_nodes=_stack(self.log_x[n0:n1], self.dim),
+            new_nodes=self.log_nodes(n0, n1),
             new_parents=np.array(self.log_parent[n0:n1], dtype=np.int64),
             new_tree_ids=np.array(self.log_tree[n0:n1], dtype=np.int64),
             new_collided=_stack(self.collided[c0:c1], self.dim),
@@ -269,8 +327,8 @@ class Run:
         return None
 
     def result(self, status: Status, path: np.ndarray | None) -> PlanResult:
-        n = len(self.log_x)
-        nodes = _stack(self.log_x, self.dim)
+        n = len(self.log_tree)
+        nodes = self.log_nodes(0, n)
         parents = np.full(n, -1, dtype=np.int64)
         tree_ids = np.array(self.log_tree, dtype=np.int64).reshape(n)
         for tree in self.trees:  # final parents (RRT* rewiring changes them)
@@ -300,7 +358,7 @@ class Run:
             first_solution_samples=self.first_samples,
             path_cost=cost,
             planning_time_s=time.perf_counter() - self.t0,
-            p_out_trace=np.array(self.p_out_trace, dtype=np.float64),
+            p_out_trace=self.p_out_trace(),
         )
         tree = Tree(
             nodes=nodes,

@@ -18,6 +18,7 @@ from workbench.planners.options import IRRTOptions
 from workbench.planners.result import PlanResult, Status
 from workbench.planners.rrt import path_from
 from workbench.planners.sampling import ProlateHyperspheroid, irrt_ellipsoid
+from workbench.planners.space import Space
 
 
 def adaptive_p_out(
@@ -38,6 +39,21 @@ def adaptive_p_out(
     return min(max(p, p_min), p_max)
 
 
+def density_can_reject(space: Space, steer_rule: str) -> bool:
+    """False where the density reduction provably keeps every X_new, so its nearest-neighbour
+    query can be skipped without changing any result (README "Decisions").
+
+    Under the spec's clamped steering X_new lies on the segment X_near -> X_rand, so
+    ||X_new - X_rand|| = ||X_near - X_rand|| - ||X_near - X_new||, and X_near is nearest to
+    X_rand: for every node y, ||y - X_new|| >= ||y - X_rand|| - ||X_new - X_rand||
+    >= ||X_near - X_rand|| - ||X_new - X_rand|| = ||X_near - X_new|| (triangle inequality),
+    so no node is nearer X_new than X_near and the rule cannot reject. The paper's fixed step
+    (`steer=fixed`) can step past X_rand, where the argument fails, and the rule rejects. The
+    shortcut is taken for the plain Euclidean metric only; weighted metrics keep the query.
+    """
+    return steer_rule == "fixed" or space.weighted
+
+
 def density_accepts(tree: Nodes, near: int, x_new: np.ndarray) -> bool:
     """Density reduction (paper section 2.3, Fig. 5b): keep X_new only if its nearest tree node
     is X_near, its own parent. A tie in distance counts as X_near (duplicates are harmless)."""
@@ -53,6 +69,9 @@ class IRRT(Planner):
 
     name = "irrt"
     options_type = IRRTOptions
+    # skip the density rule's query where it cannot reject (`density_can_reject`); False runs
+    # the query anyway (the test that the shortcut changes nothing)
+    skip_futile_density = True
 
     def _solve(self, run: Run, rng: np.random.Generator) -> PlanResult:
         o: IRRTOptions = self.options
@@ -68,14 +87,19 @@ class IRRT(Planner):
         stream = _SampleStream(rng, space, ell, o.outside_rejections)
         p_out = o.p_min if o.adaptive else o.p_out
         p_out_alpha = 0  # alpha for which p_out was computed (eq. 4 changes only with alpha)
-        trace = run.p_out_trace
+        run.set_p_out(p_out)
         fixed_step = o.steer == "fixed"
+        density = o.density_reduction and (
+            density_can_reject(space, o.steer) or not self.skip_futile_density
+        )
+        density_first = density and o.density_before_collision
+        density_after = density and not o.density_before_collision
         # The goal is sampled over and over (1 - p_goal of the draws): while its nearest node
         # stays the same, X_new and its edge are the same too, so an edge found colliding is not
         # checked again (it still counts as a colliding sample, alpha += 1).
         goal_blocked = -1
 
-        while run.budget_left() and not run.timed_out():
+        while run.running():
             if o.adaptive and run.colliding != p_out_alpha:
                 p_out_alpha = run.colliding
                 p_out = adaptive_p_out(
@@ -86,8 +110,7 @@ class IRRT(Planner):
                     lam=o.lambda_,
                     theta=theta,
                 )
-            run.p_out = p_out
-            trace.append(p_out)
+                run.set_p_out(p_out)
             p = stream.uniform01()
             # three-way sampling, algorithm.md 2.1 (eq. 2)
             is_goal = p > o.p_goal
@@ -108,21 +131,13 @@ class IRRT(Planner):
                 else:
                     x_new = steer(x_near, x_rand, d, step)
                 # the motion check includes both endpoints, so it also checks X_new itself
-                if (
-                    o.density_before_collision
-                    and o.density_reduction
-                    and not density_accepts(tree, near, x_new)
-                ):
+                if density_first and not density_accepts(tree, near, x_new):
                     run.density_rejected += 1
                 elif (is_goal and near == goal_blocked) or not chk.motion(x_near, x_new):
                     if is_goal:
                         goal_blocked = near
                     run.record_collision(x_new)  # alpha += 1 (eq. 4)
-                elif (
-                    o.density_reduction
-                    and not o.density_before_collision
-                    and not density_accepts(tree, near, x_new)
-                ):
+                elif density_after and not density_accepts(tree, near, x_new):
                     run.density_rejected += 1
                 else:
                     i = run.add_node(tree, x_new, near, 0.0)

@@ -26,7 +26,7 @@ class RRT(Planner):
         o: RRTOptions = self.options
         space, chk, goal, step = run.space, run.check, run.goal, o.step
         tree = run.new_tree(run.start)
-        while run.budget_left() and not run.timed_out():
+        while run.running():
             if rng.random() < o.goal_bias:
                 x_rand = goal
                 run.goal_samples += 1
@@ -77,7 +77,7 @@ class RRTConnect(Planner):
     def _solve(self, run: Run, rng: np.random.Generator) -> PlanResult:
         step = self.options.step
         ta, tb = run.new_tree(run.start), run.new_tree(run.goal)
-        while run.budget_left() and not run.timed_out():
+        while run.running():
             x_rand = run.space.sample_uniform(rng)
             run.samples += 1
             state, ia = extend(run, ta, x_rand, step)

@@ -137,7 +137,7 @@ class RRTStar(Planner):
         goal_i = -1
         cache: dict = {}
         cancelled = False
-        while run.budget_left() and not run.timed_out():
+        while run.running():
             if rng.random() < o.goal_bias:
                 x_rand = goal
                 run.goal_samples += 1
@@ -200,7 +200,7 @@ class RRTStarConnect(Planner):
         s_tree, g_tree = sa, sb
         links: list[tuple[int, int]] = []  # (start-tree node, goal-tree node) at the same point
         cancelled = False
-        while run.budget_left() and not run.timed_out():
+        while run.running():
             x_rand = space.sample_uniform(rng)
             run.samples += 1
             ta = sa.nodes
