@@ -6,6 +6,7 @@ Names carry their frames (pinocchio's habit): ``oMf`` is the pose of frame f in 
 
 from __future__ import annotations
 
+import functools
 from functools import cached_property
 from pathlib import Path
 
@@ -41,6 +42,24 @@ LINK_NAMES = (
 )
 
 
+@functools.lru_cache(maxsize=1)
+def _parsed_model() -> pin.Model:
+    """The URDF, parsed once per process. Never handed out: every UR3 gets its own copy."""
+    return pin.buildModelFromUrdf(str(URDF_PATH))
+
+
+@functools.lru_cache(maxsize=1)
+def _parsed_collision_geometry() -> pin.GeometryModel:
+    return pin.buildGeomFromUrdf(_parsed_model(), str(URDF_PATH), pin.COLLISION)
+
+
+def collision_geometry() -> pin.GeometryModel:
+    """A fresh copy of the arm's collision GeometryModel (the URDF's collision shapes, parsed
+    once per process); the caller may add obstacles and pairs to it and create its own data.
+    The coal shapes themselves are shared, and never modified."""
+    return _parsed_collision_geometry().copy()
+
+
 def pose_from_xyz_rpy(xyz, rpy) -> np.ndarray:
     """(4,4) homogeneous transform from a position and roll-pitch-yaw (URDF convention)."""
     T = np.eye(4)
@@ -53,17 +72,19 @@ class UR3:
     """Kinematics of our UR3: FK for any frame, frame Jacobians, limits, closed-form IK.
 
     `base` (4,4) is the pose of ``base_link`` in the world (the scene's `robot.base`).
-    Not thread-safe: each thread that computes kinematics needs its own `UR3` (or `copy()`).
+    Not thread-safe: each thread that computes kinematics needs its own `UR3` (or `copy()`):
+    each has its own model copy and data (the URDF itself is parsed once per process).
     """
 
     def __init__(self, base: np.ndarray | None = None) -> None:
-        self.model = pin.buildModelFromUrdf(str(URDF_PATH))
+        self.model = _parsed_model().copy()
         self.data = self.model.createData()
         self.base = np.eye(4) if base is None else np.asarray(base, dtype=float).copy()
         self.lower = self.model.lowerPositionLimit.copy()
         self.upper = self.model.upperPositionLimit.copy()
         self.velocity_limits = self.model.velocityLimit.copy()
         self._frame_ids: dict[str, int] = {}
+        self._fixed: dict[tuple[str, str], np.ndarray] = {}
 
     def copy(self) -> UR3:
         return UR3(self.base)
@@ -100,11 +121,14 @@ class UR3:
 
     def fixed_transform(self, parent: str, child: str) -> np.ndarray:
         """(4,4) parentMchild between two frames fixed to each other (e.g. tool0Mcamera)."""
-        q0 = pin.neutral(self.model)
-        pin.framesForwardKinematics(self.model, self.data, q0)
-        oMp = self.data.oMf[self.frame_id(parent)]
-        oMc = self.data.oMf[self.frame_id(child)]
-        return (oMp.inverse() * oMc).homogeneous
+        key = (parent, child)
+        if key not in self._fixed:  # computed once: every IK call needs one
+            q0 = pin.neutral(self.model)
+            pin.framesForwardKinematics(self.model, self.data, q0)
+            oMp = self.data.oMf[self.frame_id(parent)]
+            oMc = self.data.oMf[self.frame_id(child)]
+            self._fixed[key] = (oMp.inverse() * oMc).homogeneous
+        return self._fixed[key].copy()
 
     @cached_property
     def tool0_M_camera(self) -> np.ndarray:

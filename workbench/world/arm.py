@@ -8,6 +8,7 @@ at most ~25 mm of tool travel between checks, below the 12-20 mm branch radii ti
 
 from __future__ import annotations
 
+import functools
 import math
 import xml.etree.ElementTree as ET
 from collections.abc import Iterable
@@ -16,7 +17,7 @@ import numpy as np
 import pinocchio as pin
 
 from workbench.robot.ik import rigid_inverse
-from workbench.robot.ur3 import SRDF_PATH, UR3, URDF_PATH, pose_from_xyz_rpy
+from workbench.robot.ur3 import SRDF_PATH, UR3, collision_geometry, pose_from_xyz_rpy
 from workbench.scene.model import Scene
 from workbench.world.shapes import Obstacle, octree_obstacle, scene_obstacles
 
@@ -29,9 +30,17 @@ _STATIC_LINKS = ("base_link",)
 
 
 def disabled_link_pairs(srdf_path=SRDF_PATH) -> set[frozenset[str]]:
-    """Link pairs whose self-collision is not checked, read from the SRDF."""
+    """Link pairs whose self-collision is not checked, read from the SRDF (once per process
+    and file; the caller gets its own set)."""
+    return set(_disabled_link_pairs(str(srdf_path)))
+
+
+@functools.lru_cache(maxsize=8)
+def _disabled_link_pairs(srdf_path: str) -> frozenset[frozenset[str]]:
     root = ET.parse(srdf_path).getroot()
-    return {frozenset((e.get("link1"), e.get("link2"))) for e in root.iter("disable_collisions")}
+    return frozenset(
+        frozenset((e.get("link1"), e.get("link2"))) for e in root.iter("disable_collisions")
+    )
 
 
 class ArmWorld:
@@ -129,7 +138,7 @@ class ArmWorld:
     # -- construction -------------------------------------------------------------------
     def _build(self) -> None:
         model = self.robot.model
-        gm = pin.buildGeomFromUrdf(model, str(URDF_PATH), pin.COLLISION)
+        gm = collision_geometry()
         arm_ids = list(range(gm.ngeoms))
         link_of = {i: model.frames[gm.geometryObjects[i].parentFrame].name for i in arm_ids}
         # Fixed links (camera, gripper) belong to the body of the joint that carries them.
