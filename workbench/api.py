@@ -35,7 +35,7 @@ RESULT_FORMAT = "vsirrt-result/1"
 WORLDS = ("true", "perceived")
 # --param keys that belong to the pipeline rather than to the planner's options.
 ENDPOINT_KEYS = ("orientation", "fov", "shell_ratio", "max_attempts", "endpoint_tries")
-SMOOTHING_KEYS = ("shortcut", "bspline", "max_repairs")
+SMOOTHING_KEYS = ("shortcut", "shortcut_direct", "bspline", "max_repairs")
 TIMING_KEYS = ("speed_factor", "acceleration_limit")
 PIPELINE_KEYS = ("resolution", "voxel")
 

@@ -84,7 +84,11 @@ def plan_points(
     """
     params = {**point_defaults(scene), **params}
     resolution = float(params.pop("resolution"))
-    smoothing_kw = {k: params.pop(k) for k in ("shortcut", "bspline", "max_repairs") if k in params}
+    smoothing_kw = {
+        k: params.pop(k)
+        for k in ("shortcut", "shortcut_direct", "bspline", "max_repairs")
+        if k in params
+    }
     options = planners.make_options(planner, **params)
     smoothing = SmoothingOptions(**smoothing_kw)
     world = PointWorld.from_scene(scene, resolution=resolution)

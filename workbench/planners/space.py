@@ -90,3 +90,42 @@ class Space:
 
     def __repr__(self) -> str:
         return f"Space(lower={self.lower.tolist()}, upper={self.upper.tolist()})"
+
+
+# -- batch queries -------------------------------------------------------------------------
+# A checker may offer two optional batch methods (a compiled kernel checks a whole batch in one
+# call); these helpers use them when present and otherwise fall back to the protocol's own
+# queries, with identical answers. They are the one place where that fallback lives.
+
+
+def first_invalid_motion(checker: ValidityChecker, origin: np.ndarray, targets: np.ndarray) -> int:
+    """Index of the first row of targets (k, d) whose straight motion from origin (d,) is
+    invalid, k if every one is valid. Motions are checked in order and the search stops at the
+    first invalid one (the greedy shortcut's X_i -> X_i+2, X_i+3, ...)."""
+    batch = getattr(checker, "first_invalid_motion", None)
+    if batch is not None:
+        return int(batch(origin, targets))
+    return first_invalid_by_loop(checker.is_motion_valid, origin, targets)
+
+
+def first_invalid_by_loop(is_motion_valid, origin: np.ndarray, targets: np.ndarray) -> int:
+    """`first_invalid_motion` through a plain is_motion_valid(a, b) callable."""
+    for k in range(targets.shape[0]):
+        if not is_motion_valid(origin, targets[k]):
+            return k
+    return targets.shape[0]
+
+
+def has_path_check(checker: ValidityChecker) -> bool:
+    """True when the checker checks a whole path in one call (`is_path_valid`)."""
+    return getattr(checker, "is_path_valid", None) is not None
+
+
+def is_path_valid(checker: ValidityChecker, path: np.ndarray) -> bool:
+    """path (n, d): every vertex and every segment between consecutive vertices valid."""
+    if has_path_check(checker):
+        return bool(checker.is_path_valid(path))
+    if path.shape[0] == 1:
+        return bool(checker.is_state_valid(path[0]))
+    # a motion check includes both of its endpoints, so the segments cover the vertices
+    return all(checker.is_motion_valid(a, b) for a, b in zip(path[:-1], path[1:], strict=True))

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from workbench.planners.space import ValidityChecker
+from workbench.planners.space import ValidityChecker, first_invalid_motion
 from workbench.smoothing.bspline import (
     NORMS,
     BSplineResult,
@@ -35,19 +35,24 @@ from workbench.smoothing.timing import (
 @dataclass(frozen=True, kw_only=True)
 class SmoothingOptions:
     """shortcut / bspline: switch the two stages (interfaces spec `--param shortcut=false`);
+    shortcut_direct: before the greedy shortcut, try the straight start -> goal motion; when it
+    is free the shortened path is that one segment (and the smoothed path the segment sampled
+    at the resolution, no curve to check). A round-2 feature: the greedy alone may stop short
+    of the goal although the straight motion is free (false: the paper's greedy only);
     max_repairs: B-spline repair rounds before the fall-back to the shortcut polyline;
     resolution: sample spacing of the curve (None = the checker's `resolution`);
     norm: the norm of that spacing, `max` (largest joint change, as the arm's edge check
     discretises) or `euclidean`; None = the checker's `resolution_norm`, else `euclidean`."""
 
     shortcut: bool = True
+    shortcut_direct: bool = True
     bspline: bool = True
     max_repairs: int = 8
     resolution: float | None = None
     norm: str | None = None
 
     def __post_init__(self) -> None:
-        for name in ("shortcut", "bspline"):
+        for name in ("shortcut", "shortcut_direct", "bspline"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"option {name}={getattr(self, name)!r}: allowed true/false")
         if not (isinstance(self.max_repairs, int) and self.max_repairs >= 0):
@@ -103,11 +108,17 @@ def smooth_path(
     raw = np.asarray(path, dtype=np.float64)
     counter = [0]
 
-    def motion(a: np.ndarray, b: np.ndarray) -> bool:
-        counter[0] += 1
-        return checker.is_motion_valid(a, b)
+    def first_invalid(origin: np.ndarray, targets: np.ndarray) -> int:
+        k = first_invalid_motion(checker, origin, targets)
+        counter[0] += min(k + 1, targets.shape[0])  # motions checked, as one by one
+        return k
 
-    short = greedy_shortcut(raw, motion) if o.shortcut else raw.copy()
+    if not o.shortcut:
+        short = raw.copy()
+    elif o.shortcut_direct and raw.shape[0] > 2 and first_invalid(raw[0], raw[-1:]) == 1:
+        short = raw[[0, -1]].copy()  # the straight motion is free: one segment
+    else:
+        short = greedy_shortcut(raw, first_invalid=first_invalid)
     if o.bspline:
         bs = smooth_bspline(short, checker, resolution=res, max_repairs=o.max_repairs, norm=norm)
         smoothed, fell_back, repairs = bs.path, bs.fell_back, bs.repairs

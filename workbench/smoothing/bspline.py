@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import BSpline
 
-from workbench.planners.space import ValidityChecker
+from workbench.planners.space import ValidityChecker, has_path_check
 
 NORMS = ("euclidean", "max")
 
@@ -156,6 +156,11 @@ def smooth_bspline(
     diminishing property of B-splines). A midpoint's chord parameter is the mean of its
     neighbours' (exactly so in exact arithmetic), so the other knots and spans stay bit for
     bit the same and only the changed spans' samples are checked again.
+
+    A checker with `is_path_valid` (one call for every sample and segment, e.g. a compiled
+    kernel whose edges are certified) decides each round in one call; only a rejected round
+    is then searched sample by sample (and, if every sample is free, segment by segment) for
+    where to repair.
     """
     if norm not in NORMS:
         raise ValueError(f"norm={norm!r}: allowed {', '.join(NORMS)}")
@@ -171,9 +176,21 @@ def smooth_bspline(
     ctrl = control.copy()
     u_ctrl = chord_parameters(ctrl)
     known: dict[bytes, bool] = {}  # validity of every sample checked so far
+    batch = has_path_check(checker)
+    batched = 0  # samples handed to is_path_valid
     for repair in range(max_repairs + 1):
         curve = _curve(ctrl, u_ctrl, 3)
         t, pts = dense_samples(curve, resolution, norm)
+        if batch:
+            batched += pts.shape[0]
+            if checker.is_path_valid(pts):
+                return BSplineResult(
+                    path=pts,
+                    control=ctrl,
+                    fell_back=False,
+                    repairs=repair,
+                    state_checks=batched + len(known),
+                )
         bad_points = []
         for i in range(pts.shape[0]):
             key = pts[i].tobytes()
@@ -184,7 +201,7 @@ def smooth_bspline(
                 bad_points.append(i)
                 if repair == max_repairs:
                     break  # falling back: one collision is enough
-        if not bad_points:
+        if not bad_points and not batch:
             return BSplineResult(
                 path=pts, control=ctrl, fell_back=False, repairs=repair, state_checks=len(known)
             )
@@ -192,6 +209,10 @@ def smooth_bspline(
             break
         last = pts.shape[0] - 2  # segments (i, i+1) touching a colliding sample
         bad = sorted({j for i in bad_points for j in (i - 1, i) if 0 <= j <= last})
+        if not bad:  # every sample free, yet the path was rejected: a segment is not
+            bad = [i for i in range(last + 1) if not checker.is_motion_valid(pts[i], pts[i + 1])]
+        if not bad:  # the checker contradicts itself: keep the polyline, known to be free
+            break
         k = curve.k
         refine: set[int] = set()  # polygon segments (j, j+1) to split
         for s in _offending_spans(curve, t, np.asarray(bad)):
@@ -211,5 +232,5 @@ def smooth_bspline(
         control=ctrl,
         fell_back=True,
         repairs=max_repairs,
-        state_checks=len(known),
+        state_checks=batched + len(known),
     )
