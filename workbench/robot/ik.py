@@ -8,6 +8,7 @@ coincides with DH frame 6. `workbench.robot.ur3` checks this against pinocchio i
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -83,62 +84,121 @@ def solve_ik(
     """All closed-form solutions (k, 6), k <= 8, for a tool0 pose in base_link, in (-pi, pi].
 
     At a wrist singularity (sin q5 = 0) q6 is not determined; `q6_if_singular` is used then.
+    The up to eight candidates are composed with plain-float rigid transforms (`_Rigid`), not
+    4x4 numpy arrays: numpy's per-call overhead on 4x4 matrices was nearly all of the cost.
     """
     T06 = BASE_LINK_M_DH_BASE @ np.asarray(base_M_tool0, dtype=float)
     d1, _, _, d4, _, d6 = dh.d
     a2, a3 = dh.a[1], dh.a[2]
     p06 = T06[:3, 3]
     p05 = p06 - d6 * T06[:3, 2]
-    r05 = np.hypot(p05[0], p05[1])
+    r05 = math.hypot(p05[0], p05[1])
     if r05 < abs(d4):
         return np.zeros((0, 6))
-    psi = np.arctan2(p05[1], p05[0])
-    phi = np.arccos(np.clip(d4 / r05, -1.0, 1.0))
-    T60 = rigid_inverse(T06)
+    psi = math.atan2(p05[1], p05[0])
+    phi = math.acos(min(max(d4 / r05, -1.0), 1.0))
+    m06 = _Rigid.from_matrix(T06)
+    m60 = m06.inverse()
     solutions = []
-    for q1 in (psi + phi + np.pi / 2, psi - phi + np.pi / 2):
-        s1, c1 = np.sin(q1), np.cos(q1)
-        acos5 = _clamped_acos((p06[0] * s1 - p06[1] * c1 - d4) / d6)
+    for q1 in (psi + phi + math.pi / 2, psi - phi + math.pi / 2):
+        s1, c1 = math.sin(q1), math.cos(q1)
+        acos5 = _clamped_acos((float(p06[0]) * s1 - float(p06[1]) * c1 - d4) / d6)
         if acos5 is None:
             continue
+        m10_06 = _Rigid.dh(dh, 0, q1).inverse() * m06
         for q5 in (acos5, -acos5):
-            s5 = np.sin(q5)
+            s5 = math.sin(q5)
             if abs(s5) < _SINGULAR:
                 q6 = q6_if_singular
             else:
                 # Hawkins eq. for theta6, written with the rows of T60 = T06^-1.
-                q6 = np.arctan2(
-                    (-T60[1, 0] * s1 + T60[1, 1] * c1) / s5,
-                    (T60[0, 0] * s1 - T60[0, 1] * c1) / s5,
-                )
-            T14 = (
-                rigid_inverse(dh_link(dh, 0, q1))
-                @ T06
-                @ rigid_inverse(dh_link(dh, 4, q5) @ dh_link(dh, 5, q6))
-            )
+                r = m60.r
+                q6 = math.atan2((-r[3] * s1 + r[4] * c1) / s5, (r[0] * s1 - r[1] * c1) / s5)
+            m14 = m10_06 * (_Rigid.dh(dh, 4, q5) * _Rigid.dh(dh, 5, q6)).inverse()
             # Joints 2-4 are parallel: in frame 1 the wrist centre moves in the x-y plane
             # like a planar two-link arm with links a2 and a3.
-            px, py = T14[0, 3], T14[1, 3]
-            l14 = np.hypot(px, py)
+            px, py = m14.p[0], m14.p[1]
+            l14 = math.hypot(px, py)
             acos3 = _clamped_acos((l14**2 - a2**2 - a3**2) / (2.0 * a2 * a3))
             if acos3 is None or l14 < _SINGULAR:
                 continue
             for q3 in (acos3, -acos3):
-                q2 = np.arctan2(py, px) - np.arctan2(a3 * np.sin(q3), a2 + a3 * np.cos(q3))
-                T34 = rigid_inverse(dh_link(dh, 1, q2) @ dh_link(dh, 2, q3)) @ T14
-                q4 = np.arctan2(T34[1, 0], T34[0, 0])
+                q2 = math.atan2(py, px) - math.atan2(a3 * math.sin(q3), a2 + a3 * math.cos(q3))
+                m34 = (_Rigid.dh(dh, 1, q2) * _Rigid.dh(dh, 2, q3)).inverse() * m14
+                q4 = math.atan2(m34.r[3], m34.r[0])
                 solutions.append((q1, q2, q3, q4, q5, q6))
     if not solutions:
         return np.zeros((0, 6))
     return _unique(wrap_to_pi(np.array(solutions)))
 
 
+class _Rigid:
+    """A rigid transform as plain floats: r, the rotation row-major (9,), and p (3,)."""
+
+    __slots__ = ("r", "p")
+
+    def __init__(self, r: tuple[float, ...], p: tuple[float, ...]) -> None:
+        self.r = r
+        self.p = p
+
+    @classmethod
+    def from_matrix(cls, T: np.ndarray) -> _Rigid:
+        return cls(tuple(T[:3, :3].ravel().tolist()), tuple(T[:3, 3].tolist()))
+
+    @classmethod
+    def dh(cls, dh: DHParameters, i: int, theta: float) -> _Rigid:
+        """DH link i at joint angle theta (as `dh_link`)."""
+        ct, st = math.cos(theta), math.sin(theta)
+        ca, sa = math.cos(dh.alpha[i]), math.sin(dh.alpha[i])
+        a = dh.a[i]
+        return cls(
+            (ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca), (a * ct, a * st, dh.d[i])
+        )
+
+    def __mul__(self, other: _Rigid) -> _Rigid:
+        (a0, a1, a2, a3, a4, a5, a6, a7, a8), (p0, p1, p2) = self.r, self.p
+        (b0, b1, b2, b3, b4, b5, b6, b7, b8), (q0, q1, q2) = other.r, other.p
+        return _Rigid(
+            (
+                a0 * b0 + a1 * b3 + a2 * b6,
+                a0 * b1 + a1 * b4 + a2 * b7,
+                a0 * b2 + a1 * b5 + a2 * b8,
+                a3 * b0 + a4 * b3 + a5 * b6,
+                a3 * b1 + a4 * b4 + a5 * b7,
+                a3 * b2 + a4 * b5 + a5 * b8,
+                a6 * b0 + a7 * b3 + a8 * b6,
+                a6 * b1 + a7 * b4 + a8 * b7,
+                a6 * b2 + a7 * b5 + a8 * b8,
+            ),
+            (
+                a0 * q0 + a1 * q1 + a2 * q2 + p0,
+                a3 * q0 + a4 * q1 + a5 * q2 + p1,
+                a6 * q0 + a7 * q1 + a8 * q2 + p2,
+            ),
+        )
+
+    def inverse(self) -> _Rigid:
+        """(R^T, -R^T p)."""
+        (a0, a1, a2, a3, a4, a5, a6, a7, a8), (p0, p1, p2) = self.r, self.p
+        return _Rigid(
+            (a0, a3, a6, a1, a4, a7, a2, a5, a8),
+            (
+                -(a0 * p0 + a3 * p1 + a6 * p2),
+                -(a1 * p0 + a4 * p1 + a7 * p2),
+                -(a2 * p0 + a5 * p1 + a8 * p2),
+            ),
+        )
+
+
 def _unique(solutions: np.ndarray, tol: float = 1e-9) -> np.ndarray:
-    keep: list[np.ndarray] = []
-    for q in solutions:
-        if all(np.abs(wrap_to_pi(q - k)).max() > tol for k in keep):
-            keep.append(q)
-    return np.array(keep)
+    """The solutions (k, 6) without repeats (the first of each group within tol, mod 2 pi)."""
+    # all pairwise differences in one pass, then the same greedy first-kept order as a loop
+    close = np.abs(wrap_to_pi(solutions[:, None, :] - solutions[None, :, :])).max(axis=2) <= tol
+    keep: list[int] = []
+    for i in range(solutions.shape[0]):
+        if not any(close[i, k] for k in keep):
+            keep.append(i)
+    return solutions[keep]
 
 
 def nearest_within_limits(
