@@ -29,10 +29,12 @@ from workbench.smoothing import SmoothingOptions
 
 
 class TimedChecker:
-    """Delegates to a world; accumulates the wall time spent inside its validity queries."""
+    """Delegates to a world; accumulates the time spent inside its validity queries (`clock`:
+    wall time, or the process's CPU time, less disturbed by other load on a shared machine)."""
 
-    def __init__(self, world) -> None:
+    def __init__(self, world, clock=time.perf_counter) -> None:
         self._world = world
+        self._clock = clock
         self.seconds = 0.0
         for name in ("first_invalid_motion", "is_path_valid"):
             if hasattr(world, name):
@@ -40,27 +42,27 @@ class TimedChecker:
 
     def _timed(self, fn):
         def call(*args):
-            t0 = time.perf_counter()
+            t0 = self._clock()
             try:
                 return fn(*args)
             finally:
-                self.seconds += time.perf_counter() - t0
+                self.seconds += self._clock() - t0
 
         return call
 
     def is_state_valid(self, q):
-        t0 = time.perf_counter()
+        t0 = self._clock()
         try:
             return self._world.is_state_valid(q)
         finally:
-            self.seconds += time.perf_counter() - t0
+            self.seconds += self._clock() - t0
 
     def is_motion_valid(self, a, b):
-        t0 = time.perf_counter()
+        t0 = self._clock()
         try:
             return self._world.is_motion_valid(a, b)
         finally:
-            self.seconds += time.perf_counter() - t0
+            self.seconds += self._clock() - t0
 
     def __getattr__(self, name):
         return getattr(self._world, name)
@@ -87,7 +89,7 @@ def main() -> None:
         problem = dataclasses.replace(case.problem, world=timed)
         if profiler:
             profiler.enable()
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         result = solve(
             problem,
             args.planner,
@@ -96,18 +98,19 @@ def main() -> None:
             np.random.default_rng(case.seed),
             seed=case.seed,
         )
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         if profiler:
             profiler.disable()
         if not result.success:
             continue
         # the planner alone on the first X_end, to separate its loop from the checker
-        raw_timed = TimedChecker(case.problem.world.copy())
-        t0 = time.perf_counter()
+        # (CPU time: the machine is shared)
+        raw_timed = TimedChecker(case.problem.world.copy(), time.process_time)
+        t0 = time.process_time()
         raw = planners.PLANNERS[args.planner](options).plan(
             problem.space, raw_timed, problem.start, problem.goal, np.random.default_rng(case.seed)
         )
-        raw_wall = time.perf_counter() - t0
+        raw_wall = time.process_time() - t0
         s = result.stats
         rows.append(
             (
@@ -120,6 +123,7 @@ def main() -> None:
                 s["smoothing_collision_checks"],
                 raw_wall - raw_timed.seconds,
                 raw.stats.iterations,
+                cpu,
             )
         )
     a = np.array(rows)
@@ -132,6 +136,10 @@ def main() -> None:
             f"p90 {1e3 * np.quantile(v, 0.9):7.2f} ms"
         )
     print(f"  solve() wall    median {1e3 * np.median(wall):7.2f} ms (incl. result building)")
+    print(
+        f"  solve() CPU     median {1e3 * np.median(a[:, 9]):7.2f} ms  "
+        f"p90 {1e3 * np.quantile(a[:, 9], 0.9):7.2f} ms"
+    )
     print(f"  in checker      {100 * in_checker.sum() / wall.sum():5.1f} % of solve() wall time")
     raw_iters = a[:, 8]
     many = raw_iters >= 20
@@ -139,8 +147,8 @@ def main() -> None:
     print(
         f"  loop overhead   median {1e6 * np.median(outside):6.1f} us / iteration, "
         f"mean {1e6 * a[many, 7].sum() / raw_iters[many].sum():6.1f} us "
-        f"(planner alone, first X_end, outside checker calls; {many.sum()} plans with >= 20 "
-        "iterations)"
+        f"(CPU time; planner alone, first X_end, outside checker calls; {many.sum()} plans "
+        "with >= 20 iterations)"
     )
     print(
         f"  checks          planning median {np.median(a[:, 5]):.0f}, "

@@ -24,8 +24,8 @@ from workbench.planners.space import Space, ValidityChecker
 ProgressCallback = Callable[[Progress], "bool | None"]
 
 # Trees up to this size are searched by one exact scan; larger ones by the screened search
-# (measured crossover on 6-D trees: about 1000 nodes).
-BRUTE_FORCE_MAX = 512
+# (measured crossover on 6-D trees: 300-500 nodes, CPU time).
+BRUTE_FORCE_MAX = 384
 
 
 class Nodes:

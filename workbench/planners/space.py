@@ -71,7 +71,8 @@ class Space:
     def distance(self, a: np.ndarray, b: np.ndarray) -> float:
         """a, b: (d,). The (weighted) Euclidean distance."""
         if not self.weighted:
-            return math.dist(a, b)
+            # as lists: math.dist reads a numpy array element by element, 4x slower
+            return math.dist(_floats(a), _floats(b))
         diff = (np.asarray(a, dtype=np.float64) - np.asarray(b, dtype=np.float64)) * self.weights
         return float(np.sqrt(diff @ diff))
 
@@ -90,6 +91,10 @@ class Space:
 
     def __repr__(self) -> str:
         return f"Space(lower={self.lower.tolist()}, upper={self.upper.tolist()})"
+
+
+def _floats(x) -> list[float]:
+    return x.tolist() if isinstance(x, np.ndarray) else x
 
 
 # -- batch queries -------------------------------------------------------------------------
