@@ -139,3 +139,34 @@ def test_is_path_valid_without_the_batch_method():
     assert not is_path_valid(w, AROUND[[0, 2]])  # through the box
     assert not is_path_valid(w, np.array([[5.0, 4.0]]))  # a single vertex inside it
     assert is_path_valid(BatchWorld(w), AROUND)
+
+
+class ThinWall:
+    """A wall of no thickness, x = 5.013 for y in [0, 7]: no state sample lands on it, so only
+    segments can collide; `is_path_valid` sees them (as a certified kernel's edges would)."""
+
+    resolution = 0.05
+    X = 5.013
+
+    def is_state_valid(self, x):
+        return True
+
+    def is_motion_valid(self, a, b):
+        if (a[0] - self.X) * (b[0] - self.X) > 0 or a[0] == b[0]:
+            return True
+        y = a[1] + (self.X - a[0]) / (b[0] - a[0]) * (b[1] - a[1])
+        return not 0.0 <= y <= 7.0
+
+    def is_path_valid(self, path):
+        return all(self.is_motion_valid(a, b) for a, b in zip(path[:-1], path[1:], strict=True))
+
+
+def test_a_curve_rejected_for_a_segment_alone_is_repaired():
+    # over the wall: the polyline runs at y = 8, the unrepaired cubic (a Bezier curve of these
+    # four points) crosses x = 5.013 at y ~ 6.5 < 7, between samples that are all free
+    w = ThinWall()
+    path = np.array([[2, 2], [2, 8], [8, 8], [8, 2]], float)
+    out = smooth_path(path, w)
+    np.testing.assert_array_equal(out.shortcut_path, path)
+    assert out.repairs > 0 and not out.fell_back
+    assert w.is_path_valid(out.smoothed_path)
