@@ -19,7 +19,7 @@ import numpy as np
 import viser
 
 from workbench.scene.model import PointScene, Scene
-from workbench.server import backend
+from workbench.server import backend, live_tree
 from workbench.server.controls import Controls
 from workbench.server.jobs import CancelToken, Job, JobRunner
 from workbench.server.scene_view import (
@@ -432,7 +432,7 @@ class Session:
         def progress(p) -> bool:
             if token.cancelled:
                 return False
-            if view.add_tree_nodes(p.new_nodes, p.new_parents, p.new_tree_ids, p.new_collided):
+            if live_tree.stream(view, p):
                 c.progress.value = min(100.0, 100.0 * p.iteration / max_it)
             return not token.cancelled
 
@@ -461,21 +461,8 @@ class Session:
     def _draw_outcome(self, out: backend.Outcome, scene, params) -> None:
         c, view = self.controls, self.view
         with self.client.atomic():
-            if out.tree is not None:
-                drawn = len(view._tree_pos) + sum(len(b[0]) for b in view._pending)
-                t = out.tree
-                rewired = out.planner in ("rrt-star", "rrt-star-connect", "informed-rrt-star")
-                if rewired or drawn > len(t.nodes):
-                    view.draw_tree(t.nodes, t.parents, t.tree_ids, t.collided)
-                else:
-                    sent_col = view.tree.collided_count if view.tree is not None else 0
-                    view.add_tree_nodes(
-                        t.nodes[drawn:],
-                        t.parents[drawn:],
-                        t.tree_ids[drawn:],
-                        t.collided[sent_col:],
-                        force=True,
-                    )
+            tries = int(out.stats.get("endpoint_tries", 1))
+            live_tree.finish(view, out.tree, planner=out.planner, tries=tries)
             draw_ellipsoid = out.planner == "irrt" or isinstance(scene, PointScene)
             if out.goal is not None and draw_ellipsoid:
                 view.draw_ellipsoid(out.start, out.goal, float(params.get("gamma", 0.5)))

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from workbench.scene.model import PointScene, Scene
-from workbench.server import backend
+from workbench.server import backend, live_tree
 from workbench.server.scene_view import RAW_PATH, SHORTCUT_PATH, SMOOTHED_PATH, SceneView
 
 log = logging.getLogger(__name__)
@@ -64,9 +64,7 @@ def record_bytes(
         ser.insert_sleep(1.0)
 
         def progress(p) -> bool:
-            view.add_tree_nodes(
-                p.new_nodes, p.new_parents, p.new_tree_ids, p.new_collided, force=True
-            )
+            live_tree.stream(view, p, force=True)
             ser.insert_sleep(0.1)
             return True
 
@@ -79,18 +77,8 @@ def record_bytes(
             callback=progress,
             callback_every=100,
         )
-        if out.tree is not None:
-            drawn = len(view._tree_pos)
-            t = out.tree
-            if drawn <= len(t.nodes):
-                col = view.tree.collided_count if view.tree is not None else 0
-                view.add_tree_nodes(
-                    t.nodes[drawn:],
-                    t.parents[drawn:],
-                    t.tree_ids[drawn:],
-                    t.collided[col:],
-                    force=True,
-                )
+        tries = int(out.stats.get("endpoint_tries", 1))
+        live_tree.finish(view, out.tree, planner=out.planner, tries=tries)
         if out.goal is not None:
             view.draw_ellipsoid(out.start, out.goal, float(params.get("gamma", 0.5)))
         if out.shell is not None:

@@ -693,12 +693,19 @@ class SceneView:
         tree_ids: np.ndarray,
         collided: np.ndarray,
         *,
+        first_index: int | None = None,
         force: bool = False,
         min_interval_s: float = 0.15,
     ) -> bool:
         """Queue new tree nodes (k, d) with parents (k,) (indices into all nodes so far) and
         tree ids (k,), and colliding samples (j, d); send them at most every
-        `min_interval_s` (about 7 Hz) unless `force`. Returns True when it sent."""
+        `min_interval_s` (about 7 Hz) unless `force`. Returns True when it sent.
+
+        first_index: the index of nodes[0] in the whole tree (`Progress.tree_nodes - k`); None
+        appends. A planner reports only every N iterations, so when `api.solve` moves on to the
+        next X_end candidate the earlier try's last nodes were never reported while the next
+        try's indices count them: nodes are placed at their own index and the unreported ones
+        are left as holes (never drawn, and no later edge starts at them)."""
         with self._lock:
             self._pending.append(
                 (
@@ -706,6 +713,7 @@ class SceneView:
                     np.asarray(parents, np.int64),
                     np.asarray(tree_ids, np.int64),
                     np.asarray(collided, float),
+                    first_index,
                 )
             )
             now = time.monotonic()
@@ -716,7 +724,7 @@ class SceneView:
             if self.tree is None:
                 return False
             d = None
-            for nodes, _p, _t, col in batch:
+            for nodes, _p, _t, col, _f in batch:
                 d = nodes.shape[1] if nodes.ndim == 2 and nodes.size else d
                 d = col.shape[1] if d is None and col.ndim == 2 and col.size else d
             if d is None:
@@ -726,9 +734,14 @@ class SceneView:
             tids = np.concatenate([b[2] for b in batch])
             col = np.concatenate([b[3].reshape(-1, d) for b in batch])
             pos = self.to_view(nodes) if len(nodes) else np.zeros((0, 3))
-            self._tree_pos = np.concatenate([self._tree_pos, pos])
-            self._tree_ids = np.concatenate([self._tree_ids, tids])
-            has = parents >= 0
+            k = 0
+            for b in batch:
+                n = len(b[0].reshape(-1, d))
+                self._place_nodes(b[4], pos[k : k + n], b[2])
+                k += n
+            has = (parents >= 0) & (parents < len(self._tree_pos))
+            par = self._tree_pos[parents[has]]
+            has[has] = np.isfinite(par[:, 0])  # no edge from an unreported node (a hole)
             child = pos[has]
             par = self._tree_pos[parents[has]]
             colors = np.where(
@@ -743,6 +756,27 @@ class SceneView:
                 self.to_view(col) if len(col) else np.zeros((0, 3)),
             )
             return True
+
+    @property
+    def reported_nodes(self) -> int:
+        """Nodes of the live tree reported so far (sent or still queued), holes included."""
+        with self._lock:
+            n = len(self._tree_pos)
+            for b in self._pending:
+                n = max(n, (n if b[4] is None else b[4]) + len(b[0]))
+            return n
+
+    def _place_nodes(self, first: int | None, pos: np.ndarray, tids: np.ndarray) -> None:
+        """Store view positions (k, 3) of the nodes first .. first + k - 1 (None: appended),
+        growing the index with NaN holes for nodes never reported."""
+        first = len(self._tree_pos) if first is None else max(int(first), 0)
+        end = first + len(pos)
+        grow = end - len(self._tree_pos)
+        if grow > 0:
+            self._tree_pos = np.concatenate([self._tree_pos, np.full((grow, 3), np.nan)])
+            self._tree_ids = np.concatenate([self._tree_ids, np.full(grow, -1, np.int64)])
+        self._tree_pos[first:end] = pos
+        self._tree_ids[first:end] = tids
 
     def draw_tree(
         self, nodes: np.ndarray, parents: np.ndarray, tree_ids: np.ndarray, collided: np.ndarray
