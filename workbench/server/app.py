@@ -10,7 +10,7 @@ from __future__ import annotations
 import logging
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -598,13 +598,24 @@ class Workbench:
         scene: Scene | PointScene | None = None,
         demo: bool = False,
         out_dir: str | Path | None = None,
+        allow_origins: Sequence[str] = (),
     ) -> None:
+        """Raises PortInUse (workbench.server.ports) when `port` is taken (0: any free port),
+        ValueError for a malformed `allow_origins` entry (see workbench.server.origin)."""
+        from workbench.server import origin, ports
+
         self.scene = scene if scene is not None else default_scene()
         # Save scene / Export / Record write here (and send a download): a place the user
         # can find on the server's machine, named in the page.
         self.out_dir = Path(out_dir if out_dir is not None else "workbench-output").resolve()
         self.demo_on_connect = demo
-        self.server = viser.ViserServer(host=host, port=port, label="VS-IRRT workbench")
+        self.origin_policy = origin.OriginPolicy.of(host, allow_origins)
+        ports.check_free(host, port)
+        with origin.checking(self.origin_policy):
+            self.server = viser.ViserServer(host=host, port=port, label="VS-IRRT workbench")
+        if port and self.server.get_port() != port:  # taken between the check and the bind
+            self.server.stop()
+            raise ports.in_use(host, port)
         self.server.gui.configure_theme(control_width="large")
         self.sessions: dict[int, Session] = {}
         self._lock = threading.Lock()
