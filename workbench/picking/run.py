@@ -27,6 +27,7 @@ from workbench.endpoint import EndpointOptions, endpoint_sequence
 from workbench.perceive import Perception, perceive
 from workbench.perception.cloud import CloudOptions
 from workbench.picking.errors import ErrorModel, ErrorSample, TrueArm
+from workbench.progress import ProgressCallback, RunProgress, report
 from workbench.robot.ur3 import CAMERA, TCP, UR3
 from workbench.scene.model import Scene
 from workbench.servo.loop import LoopOptions, ServoResult, ServoStatus, servo
@@ -152,11 +153,13 @@ def pick(
     seed: int = 1,
     *,
     options: PickOptions | None = None,
+    progress: ProgressCallback | None = None,
     **params: Any,
 ) -> PickResult:
     """One picking trial of `method` on `scene`; every random choice (errors, noise, X_end,
     planner) from `numpy.random.default_rng(seed)`. params: planner/endpoint/smoothing options
-    as for `workbench.plan`."""
+    as for `workbench.plan`. `progress` gets a `RunProgress` at each phase and every servo
+    frame (`workbench.progress`); returning False from it stops the pick with `Cancelled`."""
     if method not in METHODS:
         raise ValueError(f"method: {method!r} is not one of {', '.join(METHODS)}")
     opt = options or PickOptions()
@@ -184,6 +187,7 @@ def pick(
     )
 
     # 1. Perceive from the start; the estimate places what is seen with the believed pose.
+    report(progress, RunProgress("perceive", 0.0))
     seen = perceive(
         scene,
         arm.frame_pose(q0, CAMERA),
@@ -228,6 +232,7 @@ def pick(
     # 2-3. X_end around the estimated centre, then plan, shorten, smooth, time. A planner
     # that exhausts its share of the budget gets a fresh X_end (another sample of the shell),
     # up to `endpoint_tries` candidates (workbench.api.solve); every try counts in the pick.
+    report(progress, RunProgress("plan", 0.05))
     t0 = time.perf_counter()
     endpoints = endpoint_sequence(
         estimated, robot, world.is_state_valid, q0, rng, endpoint_options, accept=approachable
@@ -252,6 +257,7 @@ def pick(
         return trial.failed(PickFailure.PLANNING_FAILED)
 
     # 4. Execute the timed path with the true joint angles, judged against the true scene.
+    report(progress, RunProgress("execute", 0.3))
     trajectory = plan.trajectory
     if not trial.executes_freely(trajectory[:, 1:]):
         return trial.failed(PickFailure.COLLISION, collided=True, execution=trajectory)
@@ -273,6 +279,7 @@ def pick(
             loop,
             is_valid=lambda q: judge.is_state_valid(arm.true_q(q)),
             rng=noise_rng,
+            progress=progress,
         )
         servo_rows = _timed(result.history.q, result.history.t, trajectory[-1, 0])
         full = np.vstack([trajectory, servo_rows]) if len(servo_rows) else trajectory
@@ -289,6 +296,7 @@ def pick(
                 servo=result,
                 servo_time=result.time_s,
             )
+        report(progress, RunProgress("approach", 0.95))
         oMcam = robot.frame_pose(result.q, CAMERA)  # believed; the fruit is on its axis
         believed_center = oMcam[:3, 3] + float(result.history.depth[-1]) * oMcam[:3, 2]
         final = cartesian_approach(robot, result.q, believed_center, d_bar)
@@ -309,6 +317,7 @@ def pick(
         return trial.judged(final[-1], full, servo=result, servo_time=servo_time)
 
     # Open loop: straight to the picking pose computed from the estimated centre.
+    report(progress, RunProgress("approach", 0.9))
     approach = cartesian_approach(robot, q_end, seen.fruit_center, d_bar)
     if approach is None:
         return trial.failed(PickFailure.PLANNING_FAILED, execution=trajectory)

@@ -112,6 +112,10 @@ class Session:
         from workbench.server.playback import Playback
 
         self.playback = Playback(self)
+        from workbench.server.streaming import RunPanel
+
+        self.run_panel = RunPanel(self)  # the progress line and Cancel
+        self.last_stream: Any = None  # the FrameStream of the last Servo or Pick
         self._wire()
         self.set_scene(scene, announce=False)
 
@@ -144,6 +148,7 @@ class Session:
 
     def _on_busy(self, busy: bool) -> None:
         self.controls.set_busy(busy)
+        self.run_panel.set_busy(busy)
 
     def _on_job_error(self, job: Job, exc: BaseException) -> None:
         self.controls.set_status("error", f"{job.label}: {exc}")

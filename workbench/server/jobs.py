@@ -16,6 +16,8 @@ import threading
 from collections.abc import Callable
 from typing import Any
 
+from workbench.progress import Cancelled
+
 log = logging.getLogger(__name__)
 
 
@@ -166,6 +168,8 @@ class JobRunner:
     def _run(self, job: Job) -> JobState:
         try:
             job.value = job.fn(job.token)
+        except Cancelled:  # a long run stopped at a progress report (workbench.progress)
+            return JobState.CANCELLED
         except Exception as exc:  # a job's failure must not kill the worker thread
             log.exception("job %r failed", job.label)
             job.error = exc

@@ -58,18 +58,33 @@ class ServoView:
     def load(self, history, summary: str) -> None:
         """Fill the charts from a whole history (`workbench.servo.loop.ServoHistory`)."""
         self.history = history
-        t = np.asarray(history.t, float)
-        self.plot_px.data = (t, np.nan_to_num(np.asarray(history.e_px, float)))
-        self.plot_depth.data = (t, np.nan_to_num(np.asarray(history.e_depth, float)))
         speed = np.linalg.norm(np.asarray(history.v, float)[:, :3], axis=1)
-        self.plot_speed.data = (t, speed)
+        self.set_plots(history.t, history.e_px, history.e_depth, speed)
         self.summary.content = summary
+
+    def set_plots(self, t, e_px, e_depth, speed) -> None:
+        """The three time plots: pixel error, depth error, camera speed over t (s)."""
+        t = np.asarray(t, float)
+        self.plot_px.data = (t, np.nan_to_num(np.asarray(e_px, float)))
+        self.plot_depth.data = (t, np.nan_to_num(np.asarray(e_depth, float)))
+        self.plot_speed.data = (t, np.asarray(speed, float))
+
+    def clear_plots(self) -> None:
+        """Empty plots and summary, as a new run starts streaming into them."""
+        self.history = None
+        self.set_plots(np.zeros(1), np.zeros(1), np.zeros(1), np.zeros(1))
+        self.summary.content = ""
 
     def show_image(self, color_bgr: np.ndarray, detection: Any, caption: str) -> None:
         scene = self.session.scene
-        img = annotate(color_bgr, detection, scene.intrinsics)
+        self.show_rgb(annotate(color_bgr, detection, scene.intrinsics), caption)
+
+    def show_rgb(self, img: np.ndarray, caption: str) -> None:
+        """Show an RGB image (H, W, 3) uint8, scaled to the panel's width, with a caption."""
         w = IMAGE_WIDTH
-        self.image.image = cv2.resize(img, (w, int(img.shape[0] * w / img.shape[1])))
+        self.image.image = cv2.resize(
+            img, (w, int(img.shape[0] * w / img.shape[1])), interpolation=cv2.INTER_AREA
+        )
         self.caption.content = caption
         self.image_frames += 1
 
@@ -122,6 +137,7 @@ def servo_now(session, token, out, seed: int):
     plan followed by the servo frames. Returns the ServoResult (None if cancelled)."""
     from workbench.robot import UR3, pose_from_xyz_rpy
     from workbench.server.playback import Timeline, servo_rows
+    from workbench.server.streaming import FrameStream
     from workbench.servo.loop import servo
     from workbench.world import ArmWorld
 
@@ -129,16 +145,18 @@ def servo_now(session, token, out, seed: int):
     session.controls.set_status("servoing", "rendering and detecting every frame")
     robot = UR3(pose_from_xyz_rpy(scene.robot.base_position, scene.robot.base_rpy))
     world = ArmWorld.from_scene(scene, include_target=False)
+    view = _servo_view(session)
+    session.last_stream = stream = FrameStream(session, token, view)
     res = servo(
         robot,
         scene,
         np.asarray(out.goal, float),
         is_valid=world.is_state_valid,
         rng=np.random.default_rng(seed),
+        progress=stream,
     )
     if token.cancelled:
         return None
-    view = _servo_view(session)
     view.load(res.history, f"servo: {res.status.value}, {res.frames} frames, {res.time_s:.2f} s")
     plan_rows = out.trajectory if out.trajectory is not None else np.zeros((0, 7))
     timeline = Timeline.of([("plan", plan_rows), ("servo", servo_rows(res.history))])
@@ -180,18 +198,20 @@ def start_pick(session):
 
     def work(token) -> None:
         from workbench.picking import PickOptions, pick
+        from workbench.server.streaming import FrameStream
 
         c = session.controls
         view = session.view
         with session.client.atomic():
             view.clear_plan()
             view.set_ghost(None)
-            c.set_status("picking", "perceive, X_end, plan, smooth, execute, servo (slow)")
-        res = pick(scene, method="vs-irrt", seed=seed, options=PickOptions())
+            c.set_status("picking", "perceive, X_end, plan, smooth, execute, servo")
+        sv = _servo_view(session)
+        session.last_stream = stream = FrameStream(session, token, sv)
+        res = pick(scene, method="vs-irrt", seed=seed, options=PickOptions(), progress=stream)
         if token.cancelled:
             return
         session.last_pick = res
-        sv = _servo_view(session)
         if res.perception is not None:
             seen = res.perception
             sv.show_image(seen.frame.color, seen.detection, "start image (perception)")

@@ -25,6 +25,7 @@ import numpy as np
 
 from workbench.perception.camera import RGBDCamera
 from workbench.perception.detect import DetectOptions, center_from_radius, detect_fruit
+from workbench.progress import ProgressCallback, RunProgress, report
 from workbench.scene.model import Scene
 from workbench.servo.controller import ControllerOptions, camera_velocity, feature_errors
 
@@ -155,8 +156,11 @@ def servo(
     is_valid: Callable[[np.ndarray], bool] | None = None,
     camera: RGBDCamera | None = None,
     rng: np.random.Generator | None = None,
+    progress: ProgressCallback | None = None,
 ) -> ServoResult:
-    """Servo from q0 (6,) until a stop condition; `rng` draws the depth noise (None: none)."""
+    """Servo from q0 (6,) until a stop condition; `rng` draws the depth noise (None: none).
+    `progress` gets a `RunProgress("servo", ...)` with the frame after every step (its image
+    RGB); returning False from it stops the servo with `Cancelled`."""
     opt = LoopOptions() if options is None else options
     cam = camera if camera is not None else RGBDCamera(scene.intrinsics)
     K = cam.camera
@@ -219,6 +223,10 @@ def servo(
             ("qdot", qdot),
         ):
             rows[key].append(val)
+        if progress is not None:  # the image as RGB (the renderer's is BGR, for OpenCV)
+            step = {"t": k * dt, "image": frame.color[..., ::-1], "uv": uv, "e_px": e_px}
+            step |= {"e_depth": e_d, "v": v}
+            report(progress, RunProgress("servo", min(1.0, (k + 1) / (n_max + 1)), frame=step))
         if done:
             status = ServoStatus.CONVERGED
             break
