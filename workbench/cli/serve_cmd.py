@@ -53,11 +53,16 @@ def run(args: argparse.Namespace) -> int:
     scene = None
     if args.scene:
         from workbench.scene import load_any
+        from workbench.server.limits import check_page_scene
 
         try:
             scene = load_any(args.scene)
         except OSError as exc:
             raise InvalidInput(f"--scene: cannot read {args.scene}: {exc.strerror}") from None
+        try:
+            check_page_scene(scene)
+        except ValueError as exc:
+            raise InvalidInput(f"--scene: {exc}") from None
     from workbench.server import Workbench
     from workbench.server.ports import PortInUse
 

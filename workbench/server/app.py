@@ -70,16 +70,19 @@ def parse_scene_bytes(name: str, content: bytes) -> Scene | PointScene:
         validate_scene,
     )
     from workbench.scene.io import parse_text
+    from workbench.server.limits import check_page_scene, check_upload_size
 
+    check_upload_size(name, len(content))
     try:
         text = content.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise ValueError(f"{name}: not a UTF-8 text file ({exc.reason})") from None
     try:
         doc = parse_text(text, source=name, yaml=name.endswith((".yaml", ".yml")))
-        if isinstance(doc, dict) and doc.get("format") == "vsirrt-points/1":
-            return validate_point_scene(point_scene_from_dict(doc))
-        return validate_scene(scene_from_dict(doc))
+        points = isinstance(doc, dict) and doc.get("format") == "vsirrt-points/1"
+        scene = point_scene_from_dict(doc) if points else scene_from_dict(doc)
+        check_page_scene(scene)  # before validating: that costs per object
+        return validate_point_scene(scene) if points else validate_scene(scene)
     except ValueError as exc:
         raise ValueError(f"{name}: {exc}") from exc
 
@@ -208,17 +211,22 @@ class Session:
         self.client.camera.position = tuple(mid + np.array([0.9, -0.9, 0.6]))
         self.client.camera.look_at = tuple(mid + np.array([0, 0, 0.15]))
 
-    def load_upload(self, name: str, content: bytes) -> bool:
-        """A scene file from the page; a bad one shows the error and keeps the old scene."""
+    def load_upload(self, name: str, content: bytes) -> Job | None:
+        """A scene file from the page; a bad one (or one too big for a tab) shows the error
+        and keeps the old scene and the running job. A good one is drawn on the tab's job
+        queue, as a newer job: it supersedes whatever runs."""
         try:
-            scene = parse_scene_bytes(name, content)
+            scene = parse_scene_bytes(name, content)  # bounded: limits.MAX_UPLOAD_BYTES
         except ValueError as exc:
             self.controls.show_message(f"could not load {exc}")
-            return False
-        self.jobs.cancel()
-        self.jobs.wait_idle(10.0)
-        self.set_scene(scene)
-        return True
+            return None
+
+        def work(token: CancelToken) -> None:
+            self.controls.set_status("loading", name)
+            if not token.cancelled:
+                self.set_scene(scene)
+
+        return self.jobs.submit(work, label="load scene")
 
     def random_scene(self) -> None:
         from workbench.scene import random_scene
