@@ -48,7 +48,8 @@ def _slug(name: str) -> str:
     """A file-name-safe version of a scene name."""
     import re
 
-    return re.sub(r"[^A-Za-z0-9_.-]+", "-", name).strip("-") or "scene"
+    # At most 80 characters: a file name has 255 bytes, and the caller adds a suffix.
+    return re.sub(r"[^A-Za-z0-9_.-]+", "-", name).strip("-.")[:80].strip("-.") or "scene"
 
 
 def default_scene() -> Scene:
@@ -84,7 +85,8 @@ def parse_scene_bytes(name: str, content: bytes) -> Scene | PointScene:
         check_page_scene(scene)  # before validating: that costs per object
         return validate_point_scene(scene) if points else validate_scene(scene)
     except ValueError as exc:
-        raise ValueError(f"{name}: {exc}") from exc
+        text = str(exc)
+        raise ValueError(text if text.startswith(f"{name}:") else f"{name}: {text}") from exc
 
 
 class Session:
@@ -96,6 +98,9 @@ class Session:
         self.scene: Scene | PointScene = scene
         self.view = SceneView(client)
         self.controls = Controls(client.gui)
+        from workbench.server.inputs import guard_panel
+
+        guard_panel(self.controls)  # before any other callback: values a page cannot offer
         self.jobs = JobRunner(
             name=f"session-{client.client_id}", on_busy=self._on_busy, on_error=self._on_job_error
         )
@@ -245,12 +250,18 @@ class Session:
         """Write files into the server's output directory and send each to the browser as a
         download; the page names the directory."""
         out_dir = self.app.out_dir
-        out_dir.mkdir(parents=True, exist_ok=True)
         written = []
         for name, data in files:
             path = out_dir / name
-            path.write_bytes(data)
-            written.append(path)
+            try:
+                out_dir.mkdir(parents=True, exist_ok=True)
+                path.write_bytes(data)
+            except OSError as exc:  # full disk, no permission, ...: say so, keep going
+                self.controls.show_message(
+                    f"could not write {path}: {exc.strerror or exc} (sent as a download only)"
+                )
+            else:
+                written.append(path)
             self.client.send_file_download(name, data, save_immediately=True)
         self.exported = written
         return written
@@ -260,9 +271,10 @@ class Session:
 
         s = self.scene
         text = dumps_point_scene(s) if isinstance(s, PointScene) else dumps_scene(s)
-        (path,) = self._write_out([(f"{_slug(s.name or 'scene')}.json", text.encode())])
-        self.controls.show_message(f"scene saved to {path} (and sent as a download)")
-        return [path]
+        paths = self._write_out([(f"{_slug(s.name or 'scene')}.json", text.encode())])
+        if paths:
+            self.controls.show_message(f"scene saved to {paths[0]} (and sent as a download)")
+        return paths
 
     def export(self) -> list[Path]:
         """The last plan's result as `vsirrt-result/1` JSON and its paths as CSV."""
@@ -279,6 +291,8 @@ class Session:
                 (f"{stem}-paths.csv", o.to_csv().encode()),
             ]
         )
+        if len(paths) < 2:
+            return paths  # _write_out said what could not be written
         self.controls.show_message(
             f"exported {paths[0].name} and {paths[1].name} to {paths[0].parent} "
             "(and sent as downloads)"
@@ -633,6 +647,9 @@ class Workbench:
         self.sessions: dict[int, Session] = {}
         self._lock = threading.Lock()
         self._cv = threading.Condition(self._lock)
+        from workbench.server.inputs import quiet_loop_errors
+
+        self.server.on_client_connect(quiet_loop_errors)
         self.server.on_client_connect(self._connect)
         self.server.on_client_disconnect(self._disconnect)
 

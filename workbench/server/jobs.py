@@ -171,7 +171,10 @@ class JobRunner:
         except Cancelled:  # a long run stopped at a progress report (workbench.progress)
             return JobState.CANCELLED
         except Exception as exc:  # a job's failure must not kill the worker thread
-            log.exception("job %r failed", job.label)
+            # One line where the server runs (the page shows it through on_error); the
+            # traceback only at debug level: it is for developers, not users.
+            log.warning("job %r failed: %s: %s", job.label, type(exc).__name__, exc)
+            log.debug("job %r failed", job.label, exc_info=True)
             job.error = exc
             if self._on_error is not None:
                 try:

@@ -14,6 +14,7 @@ from workbench.scene.model import PointScene, Scene
 MAX_UPLOAD_BYTES = 2_000_000  # a 500-object scene file is about 60 kB
 MAX_ARM_OBJECTS = 500  # fruits + branches + leaves + boxes: at most ~160 k triangles drawn
 MAX_POINT_OBSTACLES = 2000  # discs or balls + boxes of a point scene
+MAX_CAMERA_PIXELS = 1920 * 1080  # Servo and Pick render a frame per step at this size
 
 
 def check_upload_size(name: str, size: int) -> None:
@@ -33,6 +34,13 @@ def check_page_scene(scene: Scene | PointScene) -> None:
     else:
         n = len(scene.fruits) + len(scene.branches) + len(scene.leaves) + len(scene.boxes)
         field, limit = "fruits + branches + leaves + boxes", MAX_ARM_OBJECTS
+    if isinstance(scene, Scene):
+        cam = scene.intrinsics
+        if cam.width * cam.height > MAX_CAMERA_PIXELS:
+            raise ValueError(
+                f"camera: {cam.width} x {cam.height} pixels, more than a browser tab renders "
+                f"per servo step (at most {MAX_CAMERA_PIXELS} pixels, e.g. 1920 x 1080)"
+            )
     if n > limit:
         raise ValueError(
             f"{field}: {n} objects, more than a browser tab takes (at most {limit}, so that one "

@@ -160,7 +160,10 @@ def start(session):
         from workbench.server.app import _slug
 
         name = f"{_slug(scene.name or 'run')}.viser"
-        (path,) = session._write_out([(name, data)])
+        written = session._write_out([(name, data)])
+        if not written:
+            return  # _write_out said why
+        (path,) = written
         session.controls.show_message(
             f"recorded {path} ({rec.nbytes / 1e6:.1f} MB, also sent as a download); play it "
             "in viser's client: index.html?playbackPath=" + name
