@@ -14,7 +14,10 @@ the browser as a download.
 Modules: `app` (server, sessions), `scene_view` (3-D drawing), `controls` (the panel), `jobs`
 (one job per client, latest wins), `backend` (the door to the planning API), `servo_view`
 (camera image, charts, Servo and Pick), `playback` (the timeline player), `recording` (.viser
-replays), `tour` (the teaching demo).
+replays), `tour` (the teaching demo), `live_tree` (the planner's tree while it grows),
+`streaming` (progress line, Cancel, frames streamed while Servo and Pick run), `limits` (what
+one tab may hold), `inputs` (panel values the page cannot offer), `origin` (only the
+workbench's own page may open its websocket), `ports` (a busy port is an error).
 """
 
 from workbench.server.app import Session, Workbench
