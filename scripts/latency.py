@@ -84,9 +84,9 @@ def main() -> int:
                             "tree_nodes": out.stats.get("tree_nodes") if out else None,
                         }
                     )
-                    print(
-                        f"seed {seed:3d}: {t.status:18s} {rows[-1]['latency_s']:.3f} s", flush=True
-                    )
+                    lat = rows[-1]["latency_s"]
+                    shown = "not drawn (the plan was lost)" if lat is None else f"{lat:.3f} s"
+                    print(f"seed {seed:3d}: {t.status or 'no result':18s} {shown}", flush=True)
                     break
             browser.close()
     finally:
