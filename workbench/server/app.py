@@ -10,7 +10,7 @@ from __future__ import annotations
 import logging
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -19,7 +19,7 @@ import numpy as np
 import viser
 
 from workbench.scene.model import PointScene, Scene
-from workbench.server import backend
+from workbench.server import backend, live_tree
 from workbench.server.controls import Controls
 from workbench.server.jobs import CancelToken, Job, JobRunner
 from workbench.server.scene_view import (
@@ -48,7 +48,8 @@ def _slug(name: str) -> str:
     """A file-name-safe version of a scene name."""
     import re
 
-    return re.sub(r"[^A-Za-z0-9_.-]+", "-", name).strip("-") or "scene"
+    # At most 80 characters: a file name has 255 bytes, and the caller adds a suffix.
+    return re.sub(r"[^A-Za-z0-9_.-]+", "-", name).strip("-.")[:80].strip("-.") or "scene"
 
 
 def default_scene() -> Scene:
@@ -71,18 +72,22 @@ def parse_scene_bytes(name: str, content: bytes) -> Scene | PointScene:
         validate_scene,
     )
     from workbench.scene.io import parse_text
+    from workbench.server.limits import check_page_scene, check_upload_size
 
+    check_upload_size(name, len(content))
     try:
         text = content.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise ValueError(f"{name}: not a UTF-8 text file ({exc.reason})") from None
     try:
         doc = parse_text(text, source=name, yaml=name.endswith((".yaml", ".yml")))
-        if isinstance(doc, dict) and doc.get("format") == "vsirrt-points/1":
-            return validate_point_scene(point_scene_from_dict(doc))
-        return validate_scene(scene_from_dict(doc))
+        points = isinstance(doc, dict) and doc.get("format") == "vsirrt-points/1"
+        scene = point_scene_from_dict(doc) if points else scene_from_dict(doc)
+        check_page_scene(scene)  # before validating: that costs per object
+        return validate_point_scene(scene) if points else validate_scene(scene)
     except ValueError as exc:
-        raise ValueError(f"{name}: {exc}") from exc
+        text = str(exc)
+        raise ValueError(text if text.startswith(f"{name}:") else f"{name}: {text}") from exc
 
 
 class Session:
@@ -94,6 +99,9 @@ class Session:
         self.scene: Scene | PointScene = scene
         self.view = SceneView(client)
         self.controls = Controls(client.gui)
+        from workbench.server.inputs import guard_panel
+
+        guard_panel(self.controls)  # before any other callback: values a page cannot offer
         self.jobs = JobRunner(
             name=f"session-{client.client_id}", on_busy=self._on_busy, on_error=self._on_job_error
         )
@@ -113,6 +121,10 @@ class Session:
         from workbench.server.playback import Playback
 
         self.playback = Playback(self)
+        from workbench.server.streaming import RunPanel
+
+        self.run_panel = RunPanel(self)  # the progress line and Cancel
+        self.last_stream: Any = None  # the FrameStream of the last Servo or Pick
         self._wire()
         self.set_scene(scene, announce=False)
 
@@ -145,6 +157,7 @@ class Session:
 
     def _on_busy(self, busy: bool) -> None:
         self.controls.set_busy(busy)
+        self.run_panel.set_busy(busy)
 
     def _on_job_error(self, job: Job, exc: BaseException) -> None:
         self.controls.set_status("error", f"{job.label}: {exc}")
@@ -204,17 +217,22 @@ class Session:
         self.client.camera.position = tuple(mid + np.array([0.9, -0.9, 0.6]))
         self.client.camera.look_at = tuple(mid + np.array([0, 0, 0.15]))
 
-    def load_upload(self, name: str, content: bytes) -> bool:
-        """A scene file from the page; a bad one shows the error and keeps the old scene."""
+    def load_upload(self, name: str, content: bytes) -> Job | None:
+        """A scene file from the page; a bad one (or one too big for a tab) shows the error
+        and keeps the old scene and the running job. A good one is drawn on the tab's job
+        queue, as a newer job: it supersedes whatever runs."""
         try:
-            scene = parse_scene_bytes(name, content)
+            scene = parse_scene_bytes(name, content)  # bounded: limits.MAX_UPLOAD_BYTES
         except ValueError as exc:
             self.controls.show_message(f"could not load {exc}")
-            return False
-        self.jobs.cancel()
-        self.jobs.wait_idle(10.0)
-        self.set_scene(scene)
-        return True
+            return None
+
+        def work(token: CancelToken) -> None:
+            self.controls.set_status("loading", name)
+            if not token.cancelled:
+                self.set_scene(scene)
+
+        return self.jobs.submit(work, label="load scene")
 
     def random_scene(self) -> None:
         from workbench.scene import random_scene
@@ -233,12 +251,18 @@ class Session:
         """Write files into the server's output directory and send each to the browser as a
         download; the page names the directory."""
         out_dir = self.app.out_dir
-        out_dir.mkdir(parents=True, exist_ok=True)
         written = []
         for name, data in files:
             path = out_dir / name
-            path.write_bytes(data)
-            written.append(path)
+            try:
+                out_dir.mkdir(parents=True, exist_ok=True)
+                path.write_bytes(data)
+            except OSError as exc:  # full disk, no permission, ...: say so, keep going
+                self.controls.show_message(
+                    f"could not write {path}: {exc.strerror or exc} (sent as a download only)"
+                )
+            else:
+                written.append(path)
             self.client.send_file_download(name, data, save_immediately=True)
         self.exported = written
         return written
@@ -248,9 +272,10 @@ class Session:
 
         s = self.scene
         text = dumps_point_scene(s) if isinstance(s, PointScene) else dumps_scene(s)
-        (path,) = self._write_out([(f"{_slug(s.name or 'scene')}.json", text.encode())])
-        self.controls.show_message(f"scene saved to {path} (and sent as a download)")
-        return [path]
+        paths = self._write_out([(f"{_slug(s.name or 'scene')}.json", text.encode())])
+        if paths:
+            self.controls.show_message(f"scene saved to {paths[0]} (and sent as a download)")
+        return paths
 
     def export(self) -> list[Path]:
         """The last plan's result as `vsirrt-result/1` JSON (with its tree), its paths as CSV
@@ -270,6 +295,8 @@ class Session:
                 *o.trajectory_files(stem),
             ]
         )
+        if len(paths) < 2:
+            return paths  # _write_out said what could not be written
         names = [p.name for p in paths]
         self.controls.show_message(
             f"exported {', '.join(names[:-1])} and {names[-1]} to {paths[0].parent} "
@@ -437,7 +464,7 @@ class Session:
         def progress(p) -> bool:
             if token.cancelled:
                 return False
-            if view.add_tree_nodes(p.new_nodes, p.new_parents, p.new_tree_ids, p.new_collided):
+            if live_tree.stream(view, p):
                 c.progress.value = min(100.0, 100.0 * p.iteration / max_it)
             return not token.cancelled
 
@@ -466,21 +493,8 @@ class Session:
     def _draw_outcome(self, out: backend.Outcome, scene, params) -> None:
         c, view = self.controls, self.view
         with self.client.atomic():
-            if out.tree is not None:
-                drawn = len(view._tree_pos) + sum(len(b[0]) for b in view._pending)
-                t = out.tree
-                rewired = out.planner in ("rrt-star", "rrt-star-connect", "informed-rrt-star")
-                if rewired or drawn > len(t.nodes):
-                    view.draw_tree(t.nodes, t.parents, t.tree_ids, t.collided)
-                else:
-                    sent_col = view.tree.collided_count if view.tree is not None else 0
-                    view.add_tree_nodes(
-                        t.nodes[drawn:],
-                        t.parents[drawn:],
-                        t.tree_ids[drawn:],
-                        t.collided[sent_col:],
-                        force=True,
-                    )
+            tries = int(out.stats.get("endpoint_tries", 1))
+            live_tree.finish(view, out.tree, planner=out.planner, tries=tries)
             draw_ellipsoid = out.planner == "irrt" or isinstance(scene, PointScene)
             if out.goal is not None and draw_ellipsoid:
                 view.draw_ellipsoid(out.start, out.goal, float(params.get("gamma", 0.5)))
@@ -616,17 +630,31 @@ class Workbench:
         scene: Scene | PointScene | None = None,
         demo: bool = False,
         out_dir: str | Path | None = None,
+        allow_origins: Sequence[str] = (),
     ) -> None:
+        """Raises PortInUse (workbench.server.ports) when `port` is taken (0: any free port),
+        ValueError for a malformed `allow_origins` entry (see workbench.server.origin)."""
+        from workbench.server import origin, ports
+
         self.scene = scene if scene is not None else default_scene()
         # Save scene / Export / Record write here (and send a download): a place the user
         # can find on the server's machine, named in the page.
         self.out_dir = Path(out_dir if out_dir is not None else "workbench-output").resolve()
         self.demo_on_connect = demo
-        self.server = viser.ViserServer(host=host, port=port, label="VS-IRRT workbench")
+        self.origin_policy = origin.OriginPolicy.of(host, allow_origins)
+        ports.check_free(host, port)
+        with origin.checking(self.origin_policy):
+            self.server = viser.ViserServer(host=host, port=port, label="VS-IRRT workbench")
+        if port and self.server.get_port() != port:  # taken between the check and the bind
+            self.server.stop()
+            raise ports.in_use(host, port)
         self.server.gui.configure_theme(control_width="large")
         self.sessions: dict[int, Session] = {}
         self._lock = threading.Lock()
         self._cv = threading.Condition(self._lock)
+        from workbench.server.inputs import quiet_loop_errors
+
+        self.server.on_client_connect(quiet_loop_errors)
         self.server.on_client_connect(self._connect)
         self.server.on_client_disconnect(self._disconnect)
 
