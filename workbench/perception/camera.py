@@ -1,11 +1,12 @@
-"""A simulated eye-in-hand RGB-D camera: exact per-pixel ray casting of the true scene in numpy.
+"""A simulated eye-in-hand RGB-D camera: exact per-pixel ray casting of the true scene.
 
 Every pixel (u, v) (integer pixel centres, the OpenCV convention) casts the camera-frame ray
 d = ((u - c_x) / f_x, (v - c_y) / f_y, 1) (OpenCV axes: x right, y down, z forward), so the ray
 parameter of a hit *is* its depth Z. Primitives are intersected analytically: fruits as spheres
 (whose silhouette is then the exact projected conic), branches as capsules, boxes as oriented
 slabs, leaves as discs. Each primitive is cast only inside the bounding box of its projection,
-and the nearest hit wins (a z-buffer on Z).
+and the nearest hit wins (a z-buffer on Z). `render` runs the per-pixel loops compiled
+(workbench.kernel.raster); `render_reference` is the numpy original, kept as its reference.
 
 Outputs (a `Frame`):
 - `color` (H, W, 3) uint8 in **BGR** order (OpenCV's), Lambert-shaded with a head light;
@@ -308,7 +309,154 @@ class RGBDCamera:
         """Render `scene` seen from the optical-frame pose `oMc` (4, 4). `rng` draws the depth
         noise; None renders noise-free depth. `roi` (row0, row1, col0, col1): cast rays only
         there (the rest stays background, no depth): a servo loop that only needs the
-        neighbourhood of the fruit renders several times faster."""
+        neighbourhood of the fruit renders several times faster.
+
+        The compiled route (workbench.kernel.raster): the same per-pixel formulas as
+        `render_reference`, each primitive cast over its crop, capsules over the crop of the
+        part of them that can be seen (`capsule_crop`) instead of the whole image when they
+        reach behind the camera."""
+        from workbench.kernel import raster
+
+        cam, opt = self.camera, self.options
+        oMc = np.asarray(oMc, dtype=np.float64)
+        prims, crops = self._pack(scene, oMc, roi)
+        zbuf, color, labels = raster.blank(cam.height, cam.width, opt.background_bgr)
+        if len(prims):
+            intrinsics = (cam.fx, cam.fy, cam.cx, cam.cy)
+            raster.cast(
+                prims, crops, self._xs, self._ys, intrinsics, opt.ambient, zbuf, color, labels
+            )
+        depth = raster.depth_image(zbuf, cam.d_min, cam.d_max, opt.depth_noise_k, rng)
+        return Frame(color=color, depth=depth, labels=labels, oMc=oMc)
+
+    def _pack(self, scene: Scene, oMc: np.ndarray, roi) -> tuple[np.ndarray, np.ndarray]:
+        """The scene's primitives as raster rows (n, PRIM_COLUMNS) and their crops (n, 4), in
+        the reference's drawing order (boxes, branches, fruits, target, leaves); the scalar
+        constants are computed here with the reference's own numpy expressions."""
+        from workbench.kernel import raster as k
+
+        opt = self.options
+        cRo = oMc[:3, :3].T
+        cto = -cRo @ oMc[:3, 3]
+        rows: list[np.ndarray] = []
+        crops: list[tuple[int, int, int, int]] = []
+
+        def add(kind: int, label: int, bgr, crop, params) -> None:
+            if crop is not None and roi is not None:
+                crop = (
+                    max(crop[0], roi[0]),
+                    min(crop[1], roi[1]),
+                    max(crop[2], roi[2]),
+                    min(crop[3], roi[3]),
+                )
+                if crop[1] <= crop[0] or crop[3] <= crop[2]:
+                    crop = None
+            if crop is None:
+                return
+            row = np.zeros(k.PRIM_COLUMNS)
+            row[k.KIND], row[k.LABEL] = kind, label
+            row[k.BGR : k.BGR + 3] = np.asarray(bgr, np.float32)
+            row[k.P : k.P + len(params)] = params
+            rows.append(row)
+            crops.append(crop)
+
+        for i, box in enumerate(scene.boxes):
+            R = cRo @ rpy_matrix(box.rpy)
+            c = cRo @ np.asarray(box.center, dtype=np.float64) + cto
+            half = 0.5 * np.asarray(box.size, dtype=np.float64)
+            corners = c + (_BOX_SIGNS * half) @ R.T
+            o = R.T @ (-c)
+            params = np.concatenate(
+                [
+                    o,
+                    R.astype(np.float32).ravel(),
+                    (-half - o).astype(np.float32),
+                    (half - o).astype(np.float32),
+                ]
+            )
+            add(k.BOX, LABEL_BOX + i, opt.box_bgr, self._hull_crop(corners, _BOX_EDGES), params)
+        for i, cap in enumerate(scene.branches):
+            p0 = cRo @ np.asarray(cap.p0, dtype=np.float64) + cto
+            p1 = cRo @ np.asarray(cap.p1, dtype=np.float64) + cto
+            r = cap.radius
+            ba = p1 - p0
+            oa = -p0
+            baba, baoa, oaoa = float(ba @ ba), float(ba @ oa), float(oa @ oa)
+            c_body = baba * oaoa - baoa * baoa - r * r * baba
+            crop, axis = self.capsule_crop(p0, p1, r)
+            visible = [0.0] * 7 if axis is None else [*axis[0], *axis[1], 1.0]
+            params = np.concatenate([p0, p1, ba, [baba, baoa, c_body, r, r * r], visible])
+            add(k.CAPSULE, LABEL_BRANCH + i, opt.branch_bgr, crop, params)
+        spheres = [(f, LABEL_FRUIT + i, opt.fruit_bgr) for i, f in enumerate(scene.fruits)]
+        spheres.append((scene.target, LABEL_TARGET, opt.target_bgr))
+        for s, label, bgr in spheres:
+            C = cRo @ np.asarray(s.center, dtype=np.float64) + cto
+            params = [C[0], C[1], C[2], s.radius, float(C @ C) - s.radius * s.radius]
+            add(k.SPHERE, label, bgr, self.sphere_crop(C, s.radius), params)
+        for i, leaf in enumerate(scene.leaves):
+            c = cRo @ np.asarray(leaf.center, dtype=np.float64) + cto
+            n = cRo @ np.asarray(leaf.normal, dtype=np.float64)
+            n /= np.linalg.norm(n)
+            params = np.concatenate([c, n, [float(n @ c), leaf.radius * leaf.radius]])
+            add(k.DISC, LABEL_LEAF + i, opt.leaf_bgr, self.sphere_crop(c, leaf.radius), params)
+        if not rows:
+            return np.zeros((0, k.PRIM_COLUMNS)), np.zeros((0, 4), dtype=np.int64)
+        return np.array(rows), np.array(crops, dtype=np.int64)
+
+    def capsule_crop(self, p0: np.ndarray, p1: np.ndarray, r: float):
+        """(crop, axis): the crop (row0, row1, col0, col1) bounding the image of the
+        camera-frame capsule p0-p1 (3,) of radius r (None: not seen), and the visible part of
+        its axis (a, b) when that part's capsule lies wholly in front of the camera (else None).
+
+        A hit p = s + r w (s on the axis, |w| <= 1) lies on a pixel ray, so inside the four
+        planes through the camera centre and the image's borders (inward normals n_i) and in
+        front (z > 0); hence its axis point satisfies n_i . s >= -r |n_i| and s_z >= -r. The
+        axis is clipped to those five half-spaces (Cyrus-Beck): the capsule of the clipped
+        axis holds every visible hit, and when it lies wholly in front of the camera its image
+        is bounded by its end spheres'. Only a capsule that passes within about r of the
+        camera centre inside the view is cast over the whole image."""
+        cam = self.camera
+        normals = np.array(
+            [
+                [cam.fx, 0.0, cam.cx + 1.0],  # u >= -1
+                [-cam.fx, 0.0, cam.width - cam.cx],  # u <= W
+                [0.0, cam.fy, cam.cy + 1.0],  # v >= -1
+                [0.0, -cam.fy, cam.height - cam.cy],  # v <= H
+                [0.0, 0.0, 1.0],  # z >= -r
+            ]
+        )
+        bound = -r * np.linalg.norm(normals, axis=1)
+        d = p1 - p0
+        lo, hi = 0.0, 1.0
+        for n, b in zip(normals, bound, strict=True):
+            f0, fd = float(n @ p0) - b, float(n @ d)  # n . (p0 + s d) - b >= 0
+            if abs(fd) < 1e-15:
+                if f0 < 0.0:
+                    return None, None
+                continue
+            s = -f0 / fd
+            if fd > 0.0:
+                lo = max(lo, s)
+            else:
+                hi = min(hi, s)
+            if lo > hi:
+                return None, None
+        a, b = p0 + lo * d, p0 + hi * d
+        ext = self._union(self.sphere_extent(a, r), self.sphere_extent(b, r))
+        crop = self._clip(ext)
+        in_front = crop is not None and not isinstance(ext, str)
+        return crop, ((a, b) if in_front else None)
+
+    def render_reference(
+        self,
+        scene: Scene,
+        oMc: np.ndarray,
+        rng: np.random.Generator | None = None,
+        roi: tuple[int, int, int, int] | None = None,
+    ) -> Frame:
+        """The numpy reference of `render` (round 1's renderer, kept as it was): the same
+        frame, cast with array expressions over each primitive's crop; capsules that reach
+        behind the camera are cast over the whole image."""
         cam, opt = self.camera, self.options
         oMc = np.asarray(oMc, dtype=np.float64)
         cRo = oMc[:3, :3].T

@@ -1,0 +1,137 @@
+"""The compiled renderer (workbench.kernel.raster via RGBDCamera.render) against its numpy
+reference (RGBDCamera.render_reference, round 1's renderer).
+
+Tolerance, stated once: depth and labels identical bit for bit (the per-pixel formulas are the
+reference's, in the same order, and the depth noise is the same draw); colour identical except
+at most one level at no more than 1 pixel in 10^4 (the reference's shading reads a dot product
+through BLAS, which may sum in another order and so round a shade the other way). Detection on
+the two images agrees within 0.1 px.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from workbench.perception.camera import RGBDCamera, look_at
+from workbench.perception.detect import detect_fruit
+from workbench.robot import CAMERA, UR3
+from workbench.scene import random_scene
+from workbench.scene.model import Box, Capsule, Leaf, RobotPlacement, Scene, Sphere
+
+
+def assert_same_frame(new, ref) -> None:
+    np.testing.assert_array_equal(new.depth, ref.depth)
+    np.testing.assert_array_equal(new.labels, ref.labels)
+    diff = np.abs(new.color.astype(int) - ref.color.astype(int))
+    assert diff.max() <= 1
+    assert (diff.max(axis=2) > 0).sum() <= new.labels.size // 10_000
+
+
+def poses_towards_the_fruit(scene: Scene, robot: UR3) -> list[np.ndarray]:
+    """The start view, then views from a third and two thirds of the way to the fruit (the
+    servo's frames get that close), each looking at the fruit's centre."""
+    oMc = robot.frame_pose(np.asarray(scene.robot.start), CAMERA)
+    eye, c = oMc[:3, 3], np.asarray(scene.target.center)
+    return [oMc] + [look_at(eye + s * (c - eye), c, up=(0, 0, 1)) for s in (1 / 3, 2 / 3)]
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return UR3()
+
+
+@pytest.mark.parametrize("seed", [0, 3, 7])
+def test_orchard_frames_match_the_reference(robot, seed):
+    scene = random_scene(seed)
+    camera = RGBDCamera(scene.intrinsics)
+    for oMc in poses_towards_the_fruit(scene, robot):
+        new = camera.render(scene, oMc, np.random.default_rng(seed))
+        ref = camera.render_reference(scene, oMc, np.random.default_rng(seed))
+        assert_same_frame(new, ref)
+
+
+def test_detection_on_the_two_renderers_agrees(robot):
+    scene = random_scene(5)
+    camera = RGBDCamera(scene.intrinsics)
+    for oMc in poses_towards_the_fruit(scene, robot):
+        new = camera.render(scene, oMc, np.random.default_rng(1))
+        ref = camera.render_reference(scene, oMc, np.random.default_rng(1))
+        a = detect_fruit(new.color, new.depth, scene.intrinsics)
+        b = detect_fruit(ref.color, ref.depth, scene.intrinsics)
+        assert a.found and b.found
+        assert np.linalg.norm(a.uv - b.uv) <= 0.1
+        assert a.depth == pytest.approx(b.depth, abs=1e-9)
+
+
+def test_roi_frames_match_the_reference(robot):
+    scene = random_scene(2)
+    camera = RGBDCamera(scene.intrinsics)
+    oMc = robot.frame_pose(np.asarray(scene.robot.start), CAMERA)
+    roi = (90, 310, 150, 470)
+    new = camera.render(scene, oMc, np.random.default_rng(4), roi=roi)
+    ref = camera.render_reference(scene, oMc, np.random.default_rng(4), roi=roi)
+    assert_same_frame(new, ref)
+
+
+def scene_of(**kw) -> Scene:
+    target = kw.pop("target", Sphere(center=(0.0, 0.0, 0.6), radius=0.04))
+    return Scene(name="t", robot=RobotPlacement(), target=target, **kw)
+
+
+def test_capsule_reaching_behind_the_camera_is_cast_only_where_seen():
+    # from behind the camera to 1 m in front of it, off to the right: the reference casts it
+    # over the whole image; the compiled renderer over the part of the image it can cover
+    cap = Capsule(p0=(0.3, 0.1, -0.5), p1=(0.2, -0.1, 1.0), radius=0.02)
+    scene = scene_of(branches=(cap,))
+    camera = RGBDCamera()
+    crop, axis = camera.capsule_crop(np.array(cap.p0), np.array(cap.p1), cap.radius)
+    assert axis is not None and axis[0][2] > cap.radius  # the clipped axis is in front
+    assert crop[2] > 0  # no longer the whole image: it starts right of column 0
+    assert_same_frame(camera.render(scene, np.eye(4)), camera.render_reference(scene, np.eye(4)))
+
+
+def test_capsule_wholly_outside_the_view_has_no_crop():
+    camera = RGBDCamera()
+    crop, axis = camera.capsule_crop(np.array([5.0, 0, 1.0]), np.array([6.0, 0, 2.0]), 0.02)
+    assert crop is None and axis is None
+
+
+def test_box_face_through_the_camera_centre_matches_the_reference():
+    # the box's face plane x = 0 holds the camera centre: rays in it meet 0 * inf = NaN in
+    # the slab test, which the compiled kernel takes through its exact scalar path
+    box = Box(center=(0.1, 0.0, 0.8), size=(0.2, 0.4, 0.3))
+    scene = scene_of(boxes=(box,), target=Sphere(center=(-0.1, 0.0, 0.7), radius=0.04))
+    camera = RGBDCamera()
+    assert_same_frame(camera.render(scene, np.eye(4)), camera.render_reference(scene, np.eye(4)))
+
+
+def test_every_primitive_kind_in_one_frame_matches_the_reference():
+    scene = scene_of(
+        fruits=(Sphere(center=(0.08, 0.02, 0.5), radius=0.035),),
+        branches=(Capsule(p0=(-0.4, 0.05, 0.7), p1=(0.4, 0.1, 0.5), radius=0.012),),
+        boxes=(Box(center=(0.0, 0.3, 1.0), size=(2.0, 0.05, 2.0), rpy=(0.1, 0.2, 0.3)),),
+        leaves=(Leaf(center=(0.02, -0.03, 0.45), normal=(0.2, 0.1, 1.0), radius=0.03),),
+    )
+    camera = RGBDCamera()
+    new = camera.render(scene, np.eye(4), np.random.default_rng(9))
+    ref = camera.render_reference(scene, np.eye(4), np.random.default_rng(9))
+    assert len(np.unique(ref.labels)) == 6  # background and all five primitives are seen
+    assert_same_frame(new, ref)
+
+
+coord = st.floats(-0.6, 0.6, allow_nan=False)
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    p0=st.tuples(coord, coord, st.floats(-0.5, 1.5)),
+    p1=st.tuples(coord, coord, st.floats(-0.5, 1.5)),
+    radius=st.floats(0.005, 0.05),
+)
+def test_random_capsules_near_the_camera_match_the_reference(p0, p1, radius):
+    scene = scene_of(branches=(Capsule(p0=p0, p1=p1, radius=radius),))
+    camera = RGBDCamera()
+    assert_same_frame(camera.render(scene, np.eye(4)), camera.render_reference(scene, np.eye(4)))

@@ -1,0 +1,479 @@
+"""The RGB-D renderer's inner loops: per-pixel ray casting of packed primitives (numba).
+
+The numpy reference is `workbench.perception.camera.RGBDCamera.render_reference`: every
+per-pixel formula here is that code's, written out as scalars in the same order of operations
+(no fastmath, IEEE division by zero as numpy's), so depth and colour come out the same to the
+last bit except where numpy's BLAS reductions round differently (tests/test_raster.py states
+the tolerance). Primitives are cast in the order given, each only over its pixel crop, and the
+nearest hit wins with a strict z-test (an earlier primitive keeps a tie), as in the reference.
+
+Packed primitive rows (float64, `PRIM_COLUMNS` wide), by kind:
+- SPHERE: C (3), r, c = C.C - r^2;
+- CAPSULE: p0 (3), p1 (3), ba = p1 - p0 (3), ba.ba, ba.oa, c (the body's constant), r, r^2,
+  then the visible part of its axis a (3), b (3) and 1 when it lies in front of the camera
+  (0: cast over the crop);
+- BOX: o (3, the camera centre in the box frame), R (9, row-major, float32 values), the slab
+  bounds -half - o (3) and half - o (3) as float32 values;
+- DISC: centre (3), unit normal n (3), n.centre, r^2.
+Every row also carries its kind, label and shade colour (BGR, float32 values).
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+SPHERE, CAPSULE, BOX, DISC = 0, 1, 2, 3
+# columns 0-4: kind, label, b, g, r; parameters from column 5 on
+KIND, LABEL, BGR = 0, 1, 2
+P = 5
+PRIM_COLUMNS = P + 21
+_EPS = 1e-9
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _nan_min(a: np.float32, b: np.float32) -> np.float32:
+    # np.minimum: NaN if either is NaN
+    if a != a or b != b:
+        return np.float32(np.nan)
+    return a if a <= b else b
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _nan_max(a: np.float32, b: np.float32) -> np.float32:
+    if a != a or b != b:
+        return np.float32(np.nan)
+    return a if a >= b else b
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _lambert(px, py, pz, nx, ny, nz):
+    # |n . p| / |p| (camera._cos): the head light's Lambert factor
+    return abs(nx * px + ny * py + nz * pz) / np.sqrt(px * px + py * py + pz * pz)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _sphere(prim, dx, dy):
+    """(t, lam) of the ray (dx, dy, 1) against a sphere; t = inf for no hit."""
+    C0, C1, C2, r, c = prim[P], prim[P + 1], prim[P + 2], prim[P + 3], prim[P + 4]
+    a = dx * dx + dy * dy + 1.0
+    b = dx * C0 + dy * C1 + C2
+    disc = b * b - a * c
+    if not disc >= 0.0:
+        return np.inf, 0.0
+    t = (b - np.sqrt(disc)) / a
+    if not t > _EPS:
+        return np.inf, 0.0
+    px, py, pz = dx * t, dy * t, t
+    return t, _lambert(px, py, pz, (px - C0) / r, (py - C1) / r, (pz - C2) / r)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _capsule(prim, dx, dy):
+    """Quilez's capsule intersection (the reference's `_capsule`), one ray."""
+    p00, p01, p02 = prim[P], prim[P + 1], prim[P + 2]
+    p10, p11, p12 = prim[P + 3], prim[P + 4], prim[P + 5]
+    ba0, ba1, ba2 = prim[P + 6], prim[P + 7], prim[P + 8]
+    baba, baoa, c, r, rr = prim[P + 9], prim[P + 10], prim[P + 11], prim[P + 12], prim[P + 13]
+    oa0, oa1, oa2 = -p00, -p01, -p02
+    bard = dx * ba0 + dy * ba1 + ba2
+    rdoa = dx * oa0 + dy * oa1 + oa2
+    rdrd = dx * dx + dy * dy + 1.0
+    a = baba * rdrd - bard * bard
+    b = baba * rdoa - baoa * bard
+    h = b * b - a * c
+    if not h >= 0.0:
+        return np.inf, 0.0
+    t_body = (-b - np.sqrt(h)) / a
+    y = baoa + t_body * bard
+    if y > 0.0 and y < baba and t_body > _EPS:
+        t = t_body
+    else:
+        if y <= 0.0:
+            pcx, pcy, pcz = p00, p01, p02
+        else:
+            pcx, pcy, pcz = p10, p11, p12
+        bb = -(dx * pcx + dy * pcy + pcz)
+        cc = pcx * pcx + pcy * pcy + pcz * pcz - rr
+        hh = bb * bb - rdrd * cc
+        if not hh >= 0.0:
+            return np.inf, 0.0
+        t = (-bb - np.sqrt(hh)) / rdrd
+        if not t > _EPS:
+            return np.inf, 0.0
+    px, py, pz = dx * t, dy * t, t
+    s = ((px - p00) * ba0 + (py - p01) * ba1 + (pz - p02) * ba2) / baba
+    s = min(max(s, 0.0), 1.0)
+    qx, qy, qz = p00 + s * ba0, p01 + s * ba1, p02 + s * ba2
+    return t, _lambert(px, py, pz, (px - qx) / r, (py - qy) / r, (pz - qz) / r)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _box(prim, dx, dy):
+    """The slab test in the box frame, in float32 as the reference does it."""
+    dx32, dy32 = np.float32(dx), np.float32(dy)
+    t_near = np.float32(0.0)
+    t_far = np.float32(0.0)
+    d_ax = np.float32(0.0)
+    for k in range(3):
+        d = (
+            np.float32(prim[P + 3 + k]) * dx32
+            + np.float32(prim[P + 6 + k]) * dy32
+            + np.float32(prim[P + 9 + k])
+        )
+        inv = np.float32(1.0) / d
+        t1 = np.float32(prim[P + 12 + k]) * inv
+        t2 = np.float32(prim[P + 15 + k]) * inv
+        lo = _nan_min(t1, t2)
+        hi = _nan_max(t1, t2)
+        if k == 0:
+            t_near, t_far, d_ax = lo, hi, d
+        else:
+            # argmax keeps the first maximum (and the first NaN)
+            if t_near == t_near and (lo != lo or lo > t_near):
+                d_ax = d
+            t_near = _nan_max(t_near, lo)
+            t_far = _nan_min(t_far, hi)
+    if not (t_near <= t_far and t_near > np.float32(_EPS)):  # compared in float32, as numpy does
+        return np.inf, 0.0
+    return np.float64(t_near), abs(np.float64(d_ax)) / np.sqrt(dx * dx + dy * dy + 1.0)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _disc(prim, dx, dy):
+    c0, c1, c2 = prim[P], prim[P + 1], prim[P + 2]
+    n0, n1, n2 = prim[P + 3], prim[P + 4], prim[P + 5]
+    nc, rr = prim[P + 6], prim[P + 7]
+    nd = dx * n0 + dy * n1 + n2
+    t = nc / nd
+    px = dx * t - c0
+    py = dy * t - c1
+    pz = t - c2
+    if not (px * px + py * py + pz * pz <= rr and t > _EPS and np.isfinite(t)):
+        return np.inf, 0.0
+    return t, abs(dx * n0 + dy * n1 + n2) / np.sqrt(dx * dx + dy * dy + 1.0)
+
+
+# Row passes: the first loop over a crop row computes every pixel's hit distance with selects
+# only (no early exits), which LLVM vectorises; the second shades the pixels that win the
+# z-test. Values are the scalar functions' above, bit for bit (vector sqrt and division are
+# IEEE-exact, and nothing is contracted into fused multiply-adds).
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _row_sphere(prim, xs, dy, c0, c1, trow):
+    C0, C1, C2, c = prim[P], prim[P + 1], prim[P + 2], prim[P + 4]
+    for col in range(c0, c1):
+        dx = xs[col]
+        a = dx * dx + dy * dy + 1.0
+        b = dx * C0 + dy * C1 + C2
+        disc = b * b - a * c
+        t = (b - np.sqrt(disc)) / a
+        trow[col] = t if (disc >= 0.0) & (t > _EPS) else np.inf
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _row_capsule(prim, xs, dy, c0, c1, trow):
+    p00, p01, p02 = prim[P], prim[P + 1], prim[P + 2]
+    p10, p11, p12 = prim[P + 3], prim[P + 4], prim[P + 5]
+    ba0, ba1, ba2 = prim[P + 6], prim[P + 7], prim[P + 8]
+    baba, baoa, c, rr = prim[P + 9], prim[P + 10], prim[P + 11], prim[P + 13]
+    oa0, oa1, oa2 = -p00, -p01, -p02
+    for col in range(c0, c1):
+        dx = xs[col]
+        bard = dx * ba0 + dy * ba1 + ba2
+        rdoa = dx * oa0 + dy * oa1 + oa2
+        rdrd = dx * dx + dy * dy + 1.0
+        a = baba * rdrd - bard * bard
+        b = baba * rdoa - baoa * bard
+        h = b * b - a * c
+        t_body = (-b - np.sqrt(h)) / a
+        y = baoa + t_body * bard
+        body = (h >= 0.0) & (y > 0.0) & (y < baba) & (t_body > _EPS)
+        first = y <= 0.0
+        pcx = p00 if first else p10
+        pcy = p01 if first else p11
+        pcz = p02 if first else p12
+        bb = -(dx * pcx + dy * pcy + pcz)
+        cc = pcx * pcx + pcy * pcy + pcz * pcz - rr
+        hh = bb * bb - rdrd * cc
+        t_cap = (-bb - np.sqrt(hh)) / rdrd
+        cap = (h >= 0.0) & (hh >= 0.0) & (t_cap > _EPS)
+        trow[col] = t_body if body else (t_cap if cap else np.inf)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _row_box(prim, xs32, dy32, c0, c1, trow, drow, odd):
+    R00, R01, R02 = np.float32(prim[P + 3]), np.float32(prim[P + 4]), np.float32(prim[P + 5])
+    R10, R11, R12 = np.float32(prim[P + 6]), np.float32(prim[P + 7]), np.float32(prim[P + 8])
+    R20, R21, R22 = np.float32(prim[P + 9]), np.float32(prim[P + 10]), np.float32(prim[P + 11])
+    L0, L1, L2 = np.float32(prim[P + 12]), np.float32(prim[P + 13]), np.float32(prim[P + 14])
+    U0, U1, U2 = np.float32(prim[P + 15]), np.float32(prim[P + 16]), np.float32(prim[P + 17])
+    one = np.float32(1.0)
+    eps = np.float32(_EPS)
+    for col in range(c0, c1):
+        dx = xs32[col]
+        d0 = R00 * dx + R10 * dy32 + R20
+        d1 = R01 * dx + R11 * dy32 + R21
+        d2 = R02 * dx + R12 * dy32 + R22
+        i0, i1, i2 = one / d0, one / d1, one / d2
+        a0, b0 = L0 * i0, U0 * i0
+        a1, b1 = L1 * i1, U1 * i1
+        a2, b2 = L2 * i2, U2 * i2
+        # NaN (a ray in a face's plane through the camera) takes the exact scalar path
+        odd[col] = (a0 != a0) | (b0 != b0) | (a1 != a1) | (b1 != b1) | (a2 != a2) | (b2 != b2)
+        lo0, hi0 = (a0, b0) if a0 <= b0 else (b0, a0)
+        lo1, hi1 = (a1, b1) if a1 <= b1 else (b1, a1)
+        lo2, hi2 = (a2, b2) if a2 <= b2 else (b2, a2)
+        tn, dax = (lo1, d1) if lo1 > lo0 else (lo0, d0)  # argmax: the first maximum
+        tn, dax = (lo2, d2) if lo2 > tn else (tn, dax)
+        tf = min(hi0, min(hi1, hi2))
+        trow[col] = np.float64(tn) if (tn <= tf) & (tn > eps) else np.inf
+        drow[col] = dax
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _row_disc(prim, xs, dy, c0, c1, trow):
+    c0_, c1_, c2_ = prim[P], prim[P + 1], prim[P + 2]
+    n0, n1, n2 = prim[P + 3], prim[P + 4], prim[P + 5]
+    nc, rr = prim[P + 6], prim[P + 7]
+    for col in range(c0, c1):
+        dx = xs[col]
+        nd = dx * n0 + dy * n1 + n2
+        t = nc / nd
+        px = dx * t - c0_
+        py = dy * t - c1_
+        pz = t - c2_
+        inside = px * px + py * py + pz * pz <= rr
+        trow[col] = t if inside & (t > _EPS) & np.isfinite(t) else np.inf
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _lam_sphere(prim, dx, dy, t):
+    C0, C1, C2, r = prim[P], prim[P + 1], prim[P + 2], prim[P + 3]
+    px, py, pz = dx * t, dy * t, t
+    return _lambert(px, py, pz, (px - C0) / r, (py - C1) / r, (pz - C2) / r)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _lam_capsule(prim, dx, dy, t):
+    p00, p01, p02 = prim[P], prim[P + 1], prim[P + 2]
+    ba0, ba1, ba2 = prim[P + 6], prim[P + 7], prim[P + 8]
+    baba, r = prim[P + 9], prim[P + 12]
+    px, py, pz = dx * t, dy * t, t
+    s = ((px - p00) * ba0 + (py - p01) * ba1 + (pz - p02) * ba2) / baba
+    s = min(max(s, 0.0), 1.0)
+    qx, qy, qz = p00 + s * ba0, p01 + s * ba1, p02 + s * ba2
+    return _lambert(px, py, pz, (px - qx) / r, (py - qy) / r, (pz - qz) / r)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _cast(prims, spans, xs, ys, xs32, ambient, diffuse, zbuf, color, labels):
+    W = zbuf.shape[1]
+    trow = np.empty(W)
+    drow = np.empty(W, dtype=np.float32)
+    odd = np.zeros(W, dtype=np.bool_)
+    for i in range(prims.shape[0]):
+        prim = prims[i]
+        kind = int(prim[KIND])
+        label = np.int32(prim[LABEL])
+        b = np.float32(prim[BGR])
+        g = np.float32(prim[BGR + 1])
+        r = np.float32(prim[BGR + 2])
+        for row in range(zbuf.shape[0]):
+            c0, c1 = spans[i, row, 0], spans[i, row, 1]
+            if c1 <= c0:
+                continue
+            dy = ys[row]
+            if kind == SPHERE:
+                _row_sphere(prim, xs, dy, c0, c1, trow)
+            elif kind == CAPSULE:
+                _row_capsule(prim, xs, dy, c0, c1, trow)
+            elif kind == BOX:
+                _row_box(prim, xs32, np.float32(dy), c0, c1, trow, drow, odd)
+            else:
+                _row_disc(prim, xs, dy, c0, c1, trow)
+            for col in range(c0, c1):
+                t = trow[col]
+                dx = xs[col]
+                if kind == BOX and odd[col]:
+                    t, lam = _box(prim, dx, dy)
+                    if not t < zbuf[row, col]:
+                        continue
+                elif not t < zbuf[row, col]:
+                    continue
+                elif kind == SPHERE:
+                    lam = _lam_sphere(prim, dx, dy, t)
+                elif kind == CAPSULE:
+                    lam = _lam_capsule(prim, dx, dy, t)
+                elif kind == BOX:
+                    lam = abs(np.float64(drow[col])) / np.sqrt(dx * dx + dy * dy + 1.0)
+                else:
+                    lam = abs(dx * prim[P + 3] + dy * prim[P + 4] + prim[P + 5]) / np.sqrt(
+                        dx * dx + dy * dy + 1.0
+                    )
+                zbuf[row, col] = t
+                shade = np.float32(ambient + diffuse * lam)
+                color[row, col, 0] = np.uint8(shade * b + np.float32(0.5))
+                color[row, col, 1] = np.uint8(shade * g + np.float32(0.5))
+                color[row, col, 2] = np.uint8(shade * r + np.float32(0.5))
+                labels[row, col] = label
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _clear(zbuf, color, labels, b, g, r):
+    for row in range(zbuf.shape[0]):
+        for col in range(zbuf.shape[1]):
+            zbuf[row, col] = np.inf
+            labels[row, col] = 0
+            color[row, col, 0] = b
+            color[row, col, 1] = g
+            color[row, col, 2] = r
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _count_valid(zbuf, d_min, d_max):
+    n = 0
+    for row in range(zbuf.shape[0]):
+        for col in range(zbuf.shape[1]):
+            z = zbuf[row, col]
+            if np.isfinite(z) and z >= d_min and z <= d_max:
+                n += 1
+    return n
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _depth(zbuf, d_min, d_max, noise, k, depth):
+    # depth[valid] = z + noise * (k z^2) in float64, stored as float32 (the reference's
+    # order); the noise is drawn in the valid pixels' row-major order
+    j = 0
+    use_noise = noise.shape[0] > 0
+    for row in range(zbuf.shape[0]):
+        for col in range(zbuf.shape[1]):
+            z = zbuf[row, col]
+            if np.isfinite(z) and z >= d_min and z <= d_max:
+                if use_noise:
+                    depth[row, col] = np.float32(z + np.float64(noise[j]) * (k * z * z))
+                else:
+                    depth[row, col] = np.float32(z)
+                j += 1
+            else:
+                depth[row, col] = np.float32(0.0)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _interval(a, z, r, f, c):
+    # the image range of a sphere along one axis (camera.RGBDCamera._interval)
+    rho = np.hypot(a, z)
+    phi = np.arctan2(a, z)
+    half = np.arcsin(min(1.0, r / rho))
+    lo, hi = phi - half, phi + half
+    p_lo = -np.inf if lo <= -np.pi / 2 else c + f * np.tan(lo)
+    p_hi = np.inf if hi >= np.pi / 2 else c + f * np.tan(hi)
+    return p_lo, p_hi
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _spans(prims, crops, fx, fy, cx, cy, height):
+    """(n, H, 2) column spans [c0, c1) of each primitive per image row: its crop's columns on
+    its crop's rows; for a capsule whose visible axis a-b (columns P+14..P+19, flag P+20) lies
+    in front of the camera, the per-row union of the crops of spheres of radius r + L/2 round
+    pieces of the axis no longer than L = r, which cover the capsule (a thin oblique branch
+    fills a small share of its bounding rectangle)."""
+    n = prims.shape[0]
+    spans = np.zeros((n, height, 2), dtype=np.int64)
+    for i in range(n):
+        r0, r1, c0, c1 = crops[i, 0], crops[i, 1], crops[i, 2], crops[i, 3]
+        prim = prims[i]
+        tight = int(prim[KIND]) == CAPSULE and prim[P + 20] > 0.0
+        if tight:
+            r = prim[P + 12]
+            a0, a1, a2 = prim[P + 14], prim[P + 15], prim[P + 16]
+            d0, d1, d2 = prim[P + 17] - a0, prim[P + 18] - a1, prim[P + 19] - a2
+            k = max(1, int(np.ceil(np.sqrt(d0 * d0 + d1 * d1 + d2 * d2) / r)))
+            big = r + 0.5 * np.sqrt(d0 * d0 + d1 * d1 + d2 * d2) / k
+            for row in range(r0, r1):
+                spans[i, row, 0] = c1
+                spans[i, row, 1] = c0
+            for j in range(k):
+                s = (j + 0.5) / k
+                mx, my, mz = a0 + s * d0, a1 + s * d1, a2 + s * d2
+                if mz - big <= 1e-6:
+                    tight = False
+                    break
+                u0, u1 = _interval(mx, mz, big, fx, cx)
+                v0, v1 = _interval(my, mz, big, fy, cy)
+                q0 = c0 if u0 == -np.inf else max(c0, int(np.floor(u0)) - 1)
+                q1 = c1 if u1 == np.inf else min(c1, int(np.ceil(u1)) + 2)
+                w0 = r0 if v0 == -np.inf else max(r0, int(np.floor(v0)) - 1)
+                w1 = r1 if v1 == np.inf else min(r1, int(np.ceil(v1)) + 2)
+                for row in range(w0, w1):
+                    spans[i, row, 0] = min(spans[i, row, 0], q0)
+                    spans[i, row, 1] = max(spans[i, row, 1], q1)
+        if not tight:
+            for row in range(r0, r1):
+                spans[i, row, 0] = c0
+                spans[i, row, 1] = c1
+    return spans
+
+
+def cast(
+    prims: np.ndarray,
+    crops: np.ndarray,
+    xs: np.ndarray,
+    ys: np.ndarray,
+    intrinsics: tuple[float, float, float, float],
+    ambient: float,
+    zbuf: np.ndarray,
+    color: np.ndarray,
+    labels: np.ndarray,
+) -> None:
+    """Cast packed primitives `prims` (n, PRIM_COLUMNS) over their pixel `crops` (n, 4)
+    (row0, row1, col0, col1) into `zbuf` (H, W) float64 (inf = empty), `color` (H, W, 3)
+    uint8 BGR and `labels` (H, W) int32, in place. `xs` (W,), `ys` (H,): the normalised ray
+    coordinates of the pixel columns and rows; `intrinsics` (fx, fy, cx, cy); `ambient`: the
+    unlit share of a colour."""
+    prims = np.ascontiguousarray(prims, dtype=np.float64)
+    fx, fy, cx, cy = (float(v) for v in intrinsics)
+    spans = _spans(prims, np.ascontiguousarray(crops, dtype=np.int64), fx, fy, cx, cy, len(ys))
+    _cast(
+        prims,
+        spans,
+        xs,
+        ys,
+        xs.astype(np.float32),
+        float(ambient),
+        float(1.0 - ambient),
+        zbuf,
+        color,
+        labels,
+    )
+
+
+def blank(height: int, width: int, background_bgr) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """An empty frame: z-buffer (H, W) inf, colour (H, W, 3) the background, labels (H, W) 0."""
+    zbuf = np.empty((height, width))
+    color = np.empty((height, width, 3), dtype=np.uint8)
+    labels = np.empty((height, width), dtype=np.int32)
+    b, g, r = (np.uint8(c) for c in background_bgr)
+    _clear(zbuf, color, labels, b, g, r)
+    return zbuf, color, labels
+
+
+def depth_image(
+    zbuf: np.ndarray,
+    d_min: float,
+    d_max: float,
+    noise_k: float,
+    rng: np.random.Generator | None,
+) -> np.ndarray:
+    """(H, W) float32 depth of a z-buffer: 0 outside [d_min, d_max] or where nothing was hit,
+    plus noise sigma = noise_k z^2 drawn from `rng` (standard normals in float32, one per valid
+    pixel in row-major order, as the reference draws them); no noise when `rng` is None."""
+    depth = np.empty(zbuf.shape, dtype=np.float32)
+    noise = np.zeros(0, dtype=np.float32)
+    if rng is not None and noise_k > 0:
+        n = _count_valid(zbuf, float(d_min), float(d_max))
+        noise = rng.standard_normal(n, dtype=np.float32)
+    _depth(zbuf, float(d_min), float(d_max), noise, float(noise_k), depth)
+    return depth
