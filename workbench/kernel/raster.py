@@ -268,23 +268,28 @@ def _lam_capsule(prim, dx, dy, t):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _cast(prims, spans, xs, ys, xs32, ambient, diffuse, zbuf, color, labels):
-    W = zbuf.shape[1]
+def _cast(prims, spans, xs, ys, xs32, ambient, diffuse, bgr, zbuf, color, labels):
+    # row by row: cleared, then the primitives cast in order (per pixel the order, hence the
+    # winner of a tie, is the reference's). Serial on purpose: the workbench runs two trials
+    # at once on two cores, and threads that wait for each other fare badly on a busy machine.
+    H, W = zbuf.shape
     trow = np.empty(W)
     drow = np.empty(W, dtype=np.float32)
     odd = np.zeros(W, dtype=np.bool_)
-    for i in range(prims.shape[0]):
-        prim = prims[i]
-        kind = int(prim[KIND])
-        label = np.int32(prim[LABEL])
-        b = np.float32(prim[BGR])
-        g = np.float32(prim[BGR + 1])
-        r = np.float32(prim[BGR + 2])
-        for row in range(zbuf.shape[0]):
+    for row in range(H):
+        for col in range(W):
+            zbuf[row, col] = np.inf
+            labels[row, col] = 0
+            color[row, col, 0] = bgr[0]
+            color[row, col, 1] = bgr[1]
+            color[row, col, 2] = bgr[2]
+        dy = ys[row]
+        for i in range(prims.shape[0]):
             c0, c1 = spans[i, row, 0], spans[i, row, 1]
             if c1 <= c0:
                 continue
-            dy = ys[row]
+            prim = prims[i]
+            kind = int(prim[KIND])
             if kind == SPHERE:
                 _row_sphere(prim, xs, dy, c0, c1, trow)
             elif kind == CAPSULE:
@@ -293,6 +298,10 @@ def _cast(prims, spans, xs, ys, xs32, ambient, diffuse, zbuf, color, labels):
                 _row_box(prim, xs32, np.float32(dy), c0, c1, trow, drow, odd)
             else:
                 _row_disc(prim, xs, dy, c0, c1, trow)
+            label = np.int32(prim[LABEL])
+            b = np.float32(prim[BGR])
+            g = np.float32(prim[BGR + 1])
+            r = np.float32(prim[BGR + 2])
             for col in range(c0, c1):
                 t = trow[col]
                 dx = xs[col]
@@ -318,17 +327,6 @@ def _cast(prims, spans, xs, ys, xs32, ambient, diffuse, zbuf, color, labels):
                 color[row, col, 1] = np.uint8(shade * g + np.float32(0.5))
                 color[row, col, 2] = np.uint8(shade * r + np.float32(0.5))
                 labels[row, col] = label
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _clear(zbuf, color, labels, b, g, r):
-    for row in range(zbuf.shape[0]):
-        for col in range(zbuf.shape[1]):
-            zbuf[row, col] = np.inf
-            labels[row, col] = 0
-            color[row, col, 0] = b
-            color[row, col, 1] = g
-            color[row, col, 2] = r
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -374,43 +372,80 @@ def _interval(a, z, r, f, c):
 
 
 @numba.njit(cache=True, error_model="numpy")
+def _sphere_row(C0, C1, C2, R, dy, fx, cx, q0, q1):
+    """Columns [c0, c1) of the image row at dy that can see the sphere (C, R) (wholly in front
+    of the camera), within [q0, q1): the row's rays (dx, dy, 1) meet it where the quadratic
+    (C0^2 - c) dx^2 + 2 C0 e dx + e^2 - c (dy^2 + 1) >= 0, e = C1 dy + C2, c = |C|^2 - R^2.
+    R is inflated by a part in 10^6 and a pixel of margin kept, so rounding never drops a
+    pixel the per-pixel test would hit."""
+    R = R * (1.0 + 1e-6) + 1e-9
+    c = C0 * C0 + C1 * C1 + C2 * C2 - R * R
+    e = C1 * dy + C2
+    A = C0 * C0 - c
+    if not (c > 0.0 and A < 0.0):
+        return q0, q1
+    B = 2.0 * C0 * e
+    Cq = e * e - c * (dy * dy + 1.0)
+    D = B * B - 4.0 * A * Cq
+    if D < 0.0:
+        return q0, q0
+    sq = np.sqrt(D)
+    lo = (-B + sq) / (2.0 * A)  # A < 0: this is the smaller root
+    hi = (-B - sq) / (2.0 * A)
+    u0, u1 = cx + fx * lo, cx + fx * hi
+    return max(q0, int(np.floor(u0)) - 1), min(q1, int(np.ceil(u1)) + 2)
+
+
+@numba.njit(cache=True, error_model="numpy")
 def _spans(prims, crops, fx, fy, cx, cy, height):
-    """(n, H, 2) column spans [c0, c1) of each primitive per image row: its crop's columns on
-    its crop's rows; for a capsule whose visible axis a-b (columns P+14..P+19, flag P+20) lies
-    in front of the camera, the per-row union of the crops of spheres of radius r + L/2 round
-    pieces of the axis no longer than L = r, which cover the capsule (a thin oblique branch
-    fills a small share of its bounding rectangle)."""
+    """(n, H, 2) column spans [c0, c1) of each primitive per image row, inside its crop. A
+    sphere (a leaf: its bounding sphere) wholly in front of the camera: the exact columns of
+    its image on each row (`_sphere_row`). A capsule whose visible axis a-b (columns
+    P+14..P+19, flag P+20) lies in front: the per-row union of the spans of spheres of radius
+    r + L/2 round pieces of the axis no longer than L = r, which cover it (a thin oblique
+    branch fills a small share of its bounding rectangle). Anything else: its crop."""
     n = prims.shape[0]
     spans = np.zeros((n, height, 2), dtype=np.int64)
     for i in range(n):
         r0, r1, c0, c1 = crops[i, 0], crops[i, 1], crops[i, 2], crops[i, 3]
         prim = prims[i]
-        tight = int(prim[KIND]) == CAPSULE and prim[P + 20] > 0.0
-        if tight:
+        kind = int(prim[KIND])
+        done = False
+        if kind == SPHERE or kind == DISC:
+            C0, C1, C2 = prim[P], prim[P + 1], prim[P + 2]
+            R = prim[P + 3] if kind == SPHERE else np.sqrt(prim[P + 7])
+            if C2 - R > 1e-6:
+                for row in range(r0, r1):
+                    w0, w1 = _sphere_row(C0, C1, C2, R, (row - cy) / fy, fx, cx, c0, c1)
+                    spans[i, row, 0], spans[i, row, 1] = w0, w1
+                done = True
+        elif kind == CAPSULE and prim[P + 20] > 0.0:
             r = prim[P + 12]
             a0, a1, a2 = prim[P + 14], prim[P + 15], prim[P + 16]
             d0, d1, d2 = prim[P + 17] - a0, prim[P + 18] - a1, prim[P + 19] - a2
-            k = max(1, int(np.ceil(np.sqrt(d0 * d0 + d1 * d1 + d2 * d2) / r)))
-            big = r + 0.5 * np.sqrt(d0 * d0 + d1 * d1 + d2 * d2) / k
-            for row in range(r0, r1):
-                spans[i, row, 0] = c1
-                spans[i, row, 1] = c0
+            length = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+            k = max(1, int(np.ceil(length / r)))
+            big = r + 0.5 * length / k
+            done = True
             for j in range(k):
-                s = (j + 0.5) / k
-                mx, my, mz = a0 + s * d0, a1 + s * d1, a2 + s * d2
-                if mz - big <= 1e-6:
-                    tight = False
-                    break
-                u0, u1 = _interval(mx, mz, big, fx, cx)
-                v0, v1 = _interval(my, mz, big, fy, cy)
-                q0 = c0 if u0 == -np.inf else max(c0, int(np.floor(u0)) - 1)
-                q1 = c1 if u1 == np.inf else min(c1, int(np.ceil(u1)) + 2)
-                w0 = r0 if v0 == -np.inf else max(r0, int(np.floor(v0)) - 1)
-                w1 = r1 if v1 == np.inf else min(r1, int(np.ceil(v1)) + 2)
-                for row in range(w0, w1):
-                    spans[i, row, 0] = min(spans[i, row, 0], q0)
-                    spans[i, row, 1] = max(spans[i, row, 1], q1)
-        if not tight:
+                if a2 + (j + 0.5) / k * d2 - big <= 1e-6:
+                    done = False
+            if done:
+                for row in range(r0, r1):
+                    spans[i, row, 0] = c1
+                    spans[i, row, 1] = c0
+                for j in range(k):
+                    s = (j + 0.5) / k
+                    mx, my, mz = a0 + s * d0, a1 + s * d1, a2 + s * d2
+                    v0, v1 = _interval(my, mz, big, fy, cy)
+                    w0 = r0 if v0 == -np.inf else max(r0, int(np.floor(v0)) - 1)
+                    w1 = r1 if v1 == np.inf else min(r1, int(np.ceil(v1)) + 2)
+                    for row in range(w0, w1):
+                        q0, q1 = _sphere_row(mx, my, mz, big, (row - cy) / fy, fx, cx, c0, c1)
+                        if q1 > q0:
+                            spans[i, row, 0] = min(spans[i, row, 0], q0)
+                            spans[i, row, 1] = max(spans[i, row, 1], q1)
+        if not done:
             for row in range(r0, r1):
                 spans[i, row, 0] = c0
                 spans[i, row, 1] = c1
@@ -424,39 +459,26 @@ def cast(
     ys: np.ndarray,
     intrinsics: tuple[float, float, float, float],
     ambient: float,
-    zbuf: np.ndarray,
-    color: np.ndarray,
-    labels: np.ndarray,
-) -> None:
+    background_bgr: tuple[int, int, int],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Cast packed primitives `prims` (n, PRIM_COLUMNS) over their pixel `crops` (n, 4)
-    (row0, row1, col0, col1) into `zbuf` (H, W) float64 (inf = empty), `color` (H, W, 3)
-    uint8 BGR and `labels` (H, W) int32, in place. `xs` (W,), `ys` (H,): the normalised ray
-    coordinates of the pixel columns and rows; `intrinsics` (fx, fy, cx, cy); `ambient`: the
-    unlit share of a colour."""
-    prims = np.ascontiguousarray(prims, dtype=np.float64)
+    (row0, row1, col0, col1); returns the z-buffer (H, W) float64 (inf = nothing hit), the
+    colour (H, W, 3) uint8 BGR and the labels (H, W) int32. `xs` (W,), `ys` (H,): the
+    normalised ray coordinates of the pixel columns and rows; `intrinsics` (fx, fy, cx, cy);
+    `ambient`: the unlit share of a colour."""
+    prims = np.ascontiguousarray(prims, dtype=np.float64).reshape(-1, PRIM_COLUMNS)
+    crops = np.ascontiguousarray(crops, dtype=np.int64).reshape(-1, 4)
     fx, fy, cx, cy = (float(v) for v in intrinsics)
-    spans = _spans(prims, np.ascontiguousarray(crops, dtype=np.int64), fx, fy, cx, cy, len(ys))
+    H, W = len(ys), len(xs)
+    spans = _spans(prims, crops, fx, fy, cx, cy, H)
+    zbuf = np.empty((H, W))
+    color = np.empty((H, W, 3), dtype=np.uint8)
+    labels = np.empty((H, W), dtype=np.int32)
+    bgr = np.array(background_bgr, dtype=np.uint8)
+    xs32 = xs.astype(np.float32)
     _cast(
-        prims,
-        spans,
-        xs,
-        ys,
-        xs.astype(np.float32),
-        float(ambient),
-        float(1.0 - ambient),
-        zbuf,
-        color,
-        labels,
+        prims, spans, xs, ys, xs32, float(ambient), float(1.0 - ambient), bgr, zbuf, color, labels
     )
-
-
-def blank(height: int, width: int, background_bgr) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """An empty frame: z-buffer (H, W) inf, colour (H, W, 3) the background, labels (H, W) 0."""
-    zbuf = np.empty((height, width))
-    color = np.empty((height, width, 3), dtype=np.uint8)
-    labels = np.empty((height, width), dtype=np.int32)
-    b, g, r = (np.uint8(c) for c in background_bgr)
-    _clear(zbuf, color, labels, b, g, r)
     return zbuf, color, labels
 
 

@@ -320,12 +320,10 @@ class RGBDCamera:
         cam, opt = self.camera, self.options
         oMc = np.asarray(oMc, dtype=np.float64)
         prims, crops = self._pack(scene, oMc, roi)
-        zbuf, color, labels = raster.blank(cam.height, cam.width, opt.background_bgr)
-        if len(prims):
-            intrinsics = (cam.fx, cam.fy, cam.cx, cam.cy)
-            raster.cast(
-                prims, crops, self._xs, self._ys, intrinsics, opt.ambient, zbuf, color, labels
-            )
+        intrinsics = (cam.fx, cam.fy, cam.cx, cam.cy)
+        zbuf, color, labels = raster.cast(
+            prims, crops, self._xs, self._ys, intrinsics, opt.ambient, opt.background_bgr
+        )
         depth = raster.depth_image(zbuf, cam.d_min, cam.d_max, opt.depth_noise_k, rng)
         return Frame(color=color, depth=depth, labels=labels, oMc=oMc)
 
