@@ -151,12 +151,17 @@ def detect_fruit(
     camera: Camera,
     options: DetectOptions | None = None,
     hint_uv: np.ndarray | None = None,
+    *,
+    origin: tuple[int, int] = (0, 0),
 ) -> Detection:
     """Find the red target in `color` (H, W, 3) BGR uint8 with `depth` (H, W) m (0 = none).
 
     With several red blobs, the one nearest `hint_uv` (2,) (e.g. the last frame's) is taken,
-    else the largest.
+    else the largest. `origin` (row, col): where `color` and `depth` start in the camera's
+    image when they are a crop of it (the servo's region of interest); pixel results are in
+    the whole image's coordinates all the same, and the fits see the same points.
     """
+    row0, col0 = int(origin[0]), int(origin[1])
     opt = DetectOptions() if options is None else options
     mask = red_mask(color, opt)
     contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
@@ -164,7 +169,7 @@ def detect_fruit(
     if not contours:
         return Detection(DetectStatus.NOT_FOUND)
     if hint_uv is not None and len(contours) > 1:
-        hint = (float(hint_uv[0]), float(hint_uv[1]))
+        hint = (float(hint_uv[0]) - col0, float(hint_uv[1]) - row0)
         contour = min(contours, key=lambda c: -cv2.pointPolygonTest(c, hint, True))
     else:
         contour = max(contours, key=cv2.contourArea)
@@ -177,7 +182,7 @@ def detect_fruit(
     blob = (filled > 0) & (mask[y0:y1, x0:x1] > 0)
     z = depth[y0:y1, x0:x1].astype(np.float64)
     pts, occluded = _edges(blob, z, opt.occlusion_margin_m)
-    pts += (x0, y0)
+    pts += (x0 + col0, y0 + row0)
     good = pts[~occluded]
     occ_frac = float(occluded.mean()) if len(occluded) else 0.0
     area = int(blob.sum())
@@ -190,6 +195,7 @@ def detect_fruit(
         )
     (ex, ey), (ea, eb), angle = cv2.fitEllipse(good.astype(np.float32))
     (cx_, cy_), rad = cv2.minEnclosingCircle(contour)
+    cx_, cy_ = cx_ + col0, cy_ + row0
     c, alpha = fit_cone(good, camera)
     uv = np.array([camera.fx * c[0] / c[2] + camera.cx, camera.fy * c[1] / c[2] + camera.cy])
 
@@ -197,7 +203,7 @@ def detect_fruit(
     rows, cols = np.nonzero(blob & (z > 0))
     center_cam = depth_m = None
     if rows.size:
-        s = _rays(np.column_stack([cols + x0, rows + y0]).astype(np.float64), camera)
+        s = _rays(np.column_stack([cols + x0 + col0, rows + y0 + row0]).astype(np.float64), camera)
         sc = s @ c
         core = sc >= math.cos(opt.core_fraction * alpha)
         if core.any():

@@ -27,6 +27,7 @@ from workbench.endpoint import EndpointOptions, endpoint_sequence
 from workbench.perceive import Perception, perceive
 from workbench.perception.cloud import CloudOptions
 from workbench.picking.errors import ErrorModel, ErrorSample, TrueArm
+from workbench.progress import ProgressCallback, RunProgress, report
 from workbench.robot.ur3 import CAMERA, TCP, UR3
 from workbench.scene.model import Scene
 from workbench.servo.loop import LoopOptions, ServoResult, ServoStatus, servo
@@ -152,11 +153,29 @@ def pick(
     seed: int = 1,
     *,
     options: PickOptions | None = None,
+    progress: ProgressCallback | None = None,
     **params: Any,
 ) -> PickResult:
     """One picking trial of `method` on `scene`; every random choice (errors, noise, X_end,
     planner) from `numpy.random.default_rng(seed)`. params: planner/endpoint/smoothing options
-    as for `workbench.plan`."""
+    as for `workbench.plan`. `progress` (workbench.progress) hears each phase as it starts
+    (perceive, plan, execute, servo, approach, done) and every servo frame; if it returns
+    False the run stops with `Cancelled`."""
+    phase = _Phases(progress)
+    result = _pick(scene, method, seed, options, phase, params)
+    phase("done")
+    return result
+
+
+def _pick(
+    scene: Scene,
+    method: str,
+    seed: int,
+    options: PickOptions | None,
+    phase: _Phases,
+    params: dict[str, Any],
+) -> PickResult:
+    progress = phase.callback
     if method not in METHODS:
         raise ValueError(f"method: {method!r} is not one of {', '.join(METHODS)}")
     opt = options or PickOptions()
@@ -184,6 +203,7 @@ def pick(
     )
 
     # 1. Perceive from the start; the estimate places what is seen with the believed pose.
+    phase("perceive")
     seen = perceive(
         scene,
         arm.frame_pose(q0, CAMERA),
@@ -228,6 +248,7 @@ def pick(
     # 2-3. X_end around the estimated centre, then plan, shorten, smooth, time. A planner
     # that exhausts its share of the budget gets a fresh X_end (another sample of the shell),
     # up to `endpoint_tries` candidates (workbench.api.solve); every try counts in the pick.
+    phase("plan")
     t0 = time.perf_counter()
     endpoints = endpoint_sequence(
         estimated, robot, world.is_state_valid, q0, rng, endpoint_options, accept=approachable
@@ -252,6 +273,7 @@ def pick(
         return trial.failed(PickFailure.PLANNING_FAILED)
 
     # 4. Execute the timed path with the true joint angles, judged against the true scene.
+    phase("execute")
     trajectory = plan.trajectory
     if not trial.executes_freely(trajectory[:, 1:]):
         return trial.failed(PickFailure.COLLISION, collided=True, execution=trajectory)
@@ -266,6 +288,7 @@ def pick(
             controller=replace(opt.servo.controller, d_bar=d_servo),
             fruit_radius_m=opt.servo.fruit_radius_m or scene.target.radius,
         )
+        phase("servo")
         result = servo(
             arm,
             scene,
@@ -273,6 +296,7 @@ def pick(
             loop,
             is_valid=lambda q: judge.is_state_valid(arm.true_q(q)),
             rng=noise_rng,
+            progress=None if progress is None else phase.servo_frame,
         )
         servo_rows = _timed(result.history.q, result.history.t, trajectory[-1, 0])
         full = np.vstack([trajectory, servo_rows]) if len(servo_rows) else trajectory
@@ -289,6 +313,7 @@ def pick(
                 servo=result,
                 servo_time=result.time_s,
             )
+        phase("approach")
         oMcam = robot.frame_pose(result.q, CAMERA)  # believed; the fruit is on its axis
         believed_center = oMcam[:3, 3] + float(result.history.depth[-1]) * oMcam[:3, 2]
         final = cartesian_approach(robot, result.q, believed_center, d_bar)
@@ -309,6 +334,7 @@ def pick(
         return trial.judged(final[-1], full, servo=result, servo_time=servo_time)
 
     # Open loop: straight to the picking pose computed from the estimated centre.
+    phase("approach")
     approach = cartesian_approach(robot, q_end, seen.fruit_center, d_bar)
     if approach is None:
         return trial.failed(PickFailure.PLANNING_FAILED, execution=trajectory)
@@ -325,6 +351,36 @@ def pick(
             PickFailure.COLLISION, collided=True, execution=full, servo_time=duration
         )
     return trial.judged(approach[-1], full, servo_time=duration)
+
+
+# The share of a pick's wall time each phase starts at (servo frames fill 0.25-0.95): rough
+# weights from profiles of vs-irrt picks, for a progress bar, not a measurement.
+_PHASE_START = {
+    "perceive": 0.0,
+    "plan": 0.05,
+    "execute": 0.2,
+    "servo": 0.25,
+    "approach": 0.95,
+    "done": 1.0,
+}
+
+
+class _Phases:
+    """Reports a pick's phases and forwards its servo frames (workbench.progress)."""
+
+    def __init__(self, callback: ProgressCallback | None) -> None:
+        self.callback = callback
+
+    def __call__(self, name: str) -> None:
+        report(
+            self.callback, RunProgress(name, _PHASE_START[name], 0.0 if name == "done" else None)
+        )
+
+    def servo_frame(self, event: RunProgress) -> bool:
+        start, end = _PHASE_START["servo"], _PHASE_START["approach"]
+        fraction = start + (end - start) * event.fraction
+        report(self.callback, RunProgress("servo", fraction, event.eta_s, event.frame))
+        return True
 
 
 def servo_depth(camera, radius: float, margin: float = 1.1) -> float:

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import enum
 import math
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Protocol
@@ -25,6 +26,7 @@ import numpy as np
 
 from workbench.perception.camera import RGBDCamera
 from workbench.perception.detect import DetectOptions, center_from_radius, detect_fruit
+from workbench.progress import ProgressCallback, RunProgress, report
 from workbench.scene.model import Scene
 from workbench.servo.controller import ControllerOptions, camera_velocity, feature_errors
 
@@ -135,6 +137,28 @@ def _roi(det, camera, margin: float | None) -> tuple[int, int, int, int] | None:
     )
 
 
+def _grown(roi, camera, px: int = 2) -> tuple[int, int, int, int]:
+    """`roi` grown by `px` on every side inside the image: outside the rendered region the
+    image is background without depth, so detection on this crop sees what it would see on
+    the whole frame (a blob's bounding box plus one pixel never leaves it)."""
+    r0, r1, c0, c1 = roi
+    return max(0, r0 - px), min(camera.height, r1 + px), max(0, c0 - px), min(camera.width, c1 + px)
+
+
+def servo_fraction(k: int, n_max: int, e_px: float, e_d: float, first, opt) -> float:
+    """How far the approach has come (0..1): the larger of the share of the timeout spent and
+    the share of the way, on a log scale, from the first frame's normalised error to the
+    tolerance (the errors decay about exponentially, eqs. 16/19)."""
+    spent = k / max(n_max, 1)
+    if first is None or not math.isfinite(e_px):
+        return min(1.0, spent)
+    err = max(e_px / opt.tol_px, abs(e_d) / opt.tol_depth_m)
+    if first <= 1.0 or err <= 1.0:
+        return 1.0
+    way = 1.0 - math.log(err) / math.log(first)
+    return min(1.0, max(spent, way, 0.0))
+
+
 def joint_velocity(
     J: np.ndarray, twist: np.ndarray, damping: float, limits: np.ndarray
 ) -> np.ndarray:
@@ -155,8 +179,15 @@ def servo(
     is_valid: Callable[[np.ndarray], bool] | None = None,
     camera: RGBDCamera | None = None,
     rng: np.random.Generator | None = None,
+    progress: ProgressCallback | None = None,
 ) -> ServoResult:
-    """Servo from q0 (6,) until a stop condition; `rng` draws the depth noise (None: none)."""
+    """Servo from q0 (6,) until a stop condition; `rng` draws the depth noise (None: none).
+
+    `progress` (workbench.progress) hears of every frame: phase "servo", the fraction done
+    (`servo_fraction`), the wall-clock seconds left at the pace so far, and the frame
+    {"t": s, "image": RGB uint8 (H, W, 3) (a view of the rendered frame), "uv": the detected
+    centre (2,) or None, "e_px", "e_depth", "v": the commanded camera velocity (3,)}. If it
+    returns False the loop stops and `Cancelled` is raised."""
     opt = LoopOptions() if options is None else options
     cam = camera if camera is not None else RGBDCamera(scene.intrinsics)
     K = cam.camera
@@ -174,11 +205,26 @@ def servo(
     last_uv = None
     last_det = None
     status = ServoStatus.TIMEOUT
+    zero6 = np.zeros(6)
+    first_err = None
+    wall0 = time.perf_counter()
     k = 0
     for k in range(n_max + 1):
         oMc = robot.frame_pose(q, CAMERA_FRAME)
-        frame = cam.render(scene, oMc, rng, roi=_roi(last_det, K, opt.roi_margin))
-        det = detect_fruit(frame.color, frame.depth, K, opt.detect, hint_uv=last_uv)
+        roi = _roi(last_det, K, opt.roi_margin)
+        frame = cam.render(scene, oMc, rng, roi=roi)
+        if roi is None:
+            det = detect_fruit(frame.color, frame.depth, K, opt.detect, hint_uv=last_uv)
+        else:
+            r0, r1, c0, c1 = _grown(roi, K)
+            det = detect_fruit(
+                frame.color[r0:r1, c0:c1],
+                frame.depth[r0:r1, c0:c1],
+                K,
+                opt.detect,
+                hint_uv=last_uv,
+                origin=(r0, c0),
+            )
         last_det = det if det.found else None
         v = np.zeros(3)
         qdot = np.zeros(len(q))
@@ -204,9 +250,9 @@ def servo(
         if det.found and not done:
             v = camera_velocity(det.uv, depth, ctl)
             J = robot.frame_jacobian(q, CAMERA_FRAME, local=True)
-            qdot = joint_velocity(
-                J, np.concatenate([v, np.zeros(3)]), opt.damping, robot.velocity_limits
-            )
+            twist = zero6.copy()
+            twist[:3] = v
+            qdot = joint_velocity(J, twist, opt.damping, robot.velocity_limits)
         for key, val in (
             ("t", k * dt),
             ("uv", uv),
@@ -219,6 +265,27 @@ def servo(
             ("qdot", qdot),
         ):
             rows[key].append(val)
+        if progress is not None:
+            if first_err is None and det.found:
+                first_err = max(e_px / opt.tol_px, abs(e_d) / opt.tol_depth_m)
+            fraction = servo_fraction(k, n_max, e_px, e_d, first_err, opt)
+            elapsed = time.perf_counter() - wall0
+            report(
+                progress,
+                RunProgress(
+                    "servo",
+                    fraction,
+                    elapsed * (1.0 - fraction) / fraction if fraction > 0 else None,
+                    {
+                        "t": k * dt,
+                        "image": frame.color[..., ::-1],
+                        "uv": None if not det.found else np.asarray(det.uv, dtype=float),
+                        "e_px": e_px,
+                        "e_depth": e_d,
+                        "v": v,
+                    },
+                ),
+            )
         if done:
             status = ServoStatus.CONVERGED
             break
