@@ -1,5 +1,5 @@
 """Shared benchmark output: results.json / results.csv / results.md / PNG plots, summaries,
-machine and version records, and a progress bar on stderr (benchmarks.md).
+machine and version records, and a progress bar on stderr for a terminal (benchmarks.md).
 
     out = BenchmarkOutput("planning", "out/bench-planning", params={"runs": 50})
     for case in progress(cases, "planning"):
@@ -21,7 +21,6 @@ import os
 import platform
 import subprocess
 import sys
-import time
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any, TypeVar
@@ -66,39 +65,15 @@ def progress(
     *,
     total: int | None = None,
     stream: Any = None,
-    width: int = 30,
+    quiet: bool = False,
 ) -> Iterator[T]:
-    """Yield from `iterable`, drawing `label [#####.....] i/n  elapsed` on stderr."""
+    """Yield from `iterable` with a tqdm bar `label |#####     | i/n elapsed<eta` on stderr
+    (or `stream`); no bar under `quiet`, nor when stdout or stderr is not a terminal."""
+    from tqdm import tqdm
+
     out = sys.stderr if stream is None else stream
-    if total is None:
-        try:
-            total = len(iterable)  # type: ignore[arg-type]
-        except TypeError:
-            total = None
-    t0 = time.perf_counter()
-    last = 0.0
-    i = 0
-
-    def draw(i: int, final: bool = False) -> None:
-        el = time.perf_counter() - t0
-        if total:
-            filled = int(width * i / total)
-            bar = "#" * filled + "." * (width - filled)
-            eta = el / i * (total - i) if i else 0.0
-            text = f"\r{label} [{bar}] {i}/{total} {el:6.1f}s eta {eta:5.1f}s"
-        else:
-            text = f"\r{label} {i} {el:6.1f}s"
-        out.write(text + ("\n" if final else ""))
-        out.flush()
-
-    for item in iterable:
-        yield item
-        i += 1
-        now = time.perf_counter()
-        if now - last > 0.2:
-            draw(i)
-            last = now
-    draw(i, final=True)
+    on = not quiet and all(getattr(s, "isatty", lambda: False)() for s in (sys.stdout, out))
+    yield from tqdm(iterable, desc=label, total=total, file=out, disable=not on, leave=False)
 
 
 def machine_info() -> dict[str, Any]:

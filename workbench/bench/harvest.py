@@ -81,14 +81,17 @@ def summarise_method(method: str, records: list[dict[str, Any]]) -> dict[str, An
     }
 
 
-def benchmark(runs: int, seed: int, methods, jobs: int = 2) -> tuple[list, dict]:
+def benchmark(
+    runs: int, seed: int, methods, jobs: int = 2, *, quiet: bool = False
+) -> tuple[list, dict]:
     tasks = [(m, seed + i) for i in range(runs) for m in methods]
     records: dict[str, list] = {m: [] for m in methods}
     if jobs > 1:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
-            results = list(progress(pool.map(_trial, tasks), "harvest", total=len(tasks)))
+            trials = pool.map(_trial, tasks)
+            results = list(progress(trials, "harvest", total=len(tasks), quiet=quiet))
     else:
-        results = [_trial(t) for t in progress(tasks, "harvest")]
+        results = [_trial(t) for t in progress(tasks, "harvest", quiet=quiet)]
     for r in results:
         records[r["method"]].append(r)
     return [summarise_method(m, records[m]) for m in methods], records
@@ -100,7 +103,7 @@ def run(args: argparse.Namespace) -> int:
     runs = args.runs if args.runs is not None else 100
     jobs = getattr(args, "jobs", None) or 2
     methods = tuple(getattr(args, "methods", None) or METHODS)
-    rows, records = benchmark(runs, args.seed, methods, jobs)
+    rows, records = benchmark(runs, args.seed, methods, jobs, quiet=getattr(args, "quiet", False))
     out = BenchmarkOutput(
         "harvest", args.out or "out/bench-harvest", {"runs": runs, "seed": args.seed}
     )

@@ -161,10 +161,12 @@ def run(args: Any) -> int:
     runs = 20 if getattr(args, "runs", None) is None else int(args.runs)
     seed = 0 if getattr(args, "seed", None) is None else int(args.seed)
     out = getattr(args, "out", None) or "out/bench-servo"
-    return run_benchmark(runs, seed, out)
+    return run_benchmark(runs, seed, out, quiet=getattr(args, "quiet", False))
 
 
-def run_benchmark(runs: int = 20, seed: int = 0, out_dir: str | Path = "out/bench-servo") -> int:
+def run_benchmark(
+    runs: int = 20, seed: int = 0, out_dir: str | Path = "out/bench-servo", *, quiet: bool = False
+) -> int:
     """Run the servo benchmark; write results.{json,csv,md} and plots. Returns an exit code
     (0 when the paper case meets section 6: centred, at depth, no overshoot, centring first)."""
     from workbench.bench.common import BenchmarkOutput, progress
@@ -175,13 +177,13 @@ def run_benchmark(runs: int = 20, seed: int = 0, out_dir: str | Path = "out/benc
     rows: list[dict[str, Any]] = []
     shown: dict[str, SimResult] = {}
     det = cases()
-    for name, opts in progress(det, "servo"):
+    for name, opts in progress(det, "servo", quiet=quiet):
         res = simulate(opts)
         rows.append(_row(name, [res]))
         if name.startswith("paper") or "offset=(+0.00" not in name:
             shown[name] = res
     paper = simulate(SimOptions())
-    for px, dm in progress(NOISE, "servo noise"):
+    for px, dm in progress(NOISE, "servo noise", quiet=quiet):
         opts = SimOptions(pixel_noise_px=px, depth_noise_m=dm)
         results = [simulate(opts, np.random.default_rng(rng.integers(2**63))) for _ in range(runs)]
         rows.append(_row(f"paper + noise {px} px / {dm * 1e3:.0f} mm", results))

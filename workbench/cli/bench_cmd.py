@@ -10,6 +10,8 @@ import argparse
 import importlib
 import sys
 
+from workbench.cli.bars import add_quiet
+
 BENCHMARKS = {
     "table1": "the paper's Table 1: all planners in 2-D and 3-D point spaces",
     "planning": "the UR3 in seeded orchard scenes: our planners, planning and smoothing",
@@ -52,6 +54,8 @@ def add_parser(subparsers) -> None:
                 default=None,
                 help="sample budget of the `budget` mode (2266, the paper's RRT*-Connect)",
             )
+        if name in ("harvest", "servo"):
+            add_quiet(q)
         if name == "harvest":
             q.add_argument(
                 "--jobs", type=int, default=2, help="trials run in this many processes (2)"

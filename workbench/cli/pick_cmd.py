@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from workbench.cli.bars import add_quiet, run_bar, wanted
+
 METHOD_NAMES = (
     "vs-irrt",
     "irrt",
@@ -29,6 +31,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--no-errors", action="store_true", help="no joint, hand-eye or depth error")
     p.add_argument("--json", metavar="FILE|-", help="write the result JSON to FILE or stdout")
     p.add_argument("--param", action="append", default=[], metavar="KEY=VALUE")
+    add_quiet(p)
     p.set_defaults(run=run)
 
 
@@ -44,7 +47,10 @@ def run(args: argparse.Namespace) -> int:
     options = PickOptions(world=args.world)
     if args.no_errors:
         options = PickOptions(world=args.world, errors=NO_ERRORS)
-    result = pick(scene, method=args.method, seed=args.seed, options=options, **params)
+    with run_bar("pick", wanted(args.quiet)) as bar:
+        result = pick(
+            scene, method=args.method, seed=args.seed, options=options, progress=bar, **params
+        )
     if args.json == "-":
         sys.stdout.write(result.to_json_text())
         return 0 if result.success else 1

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from workbench.cli.bars import add_quiet, run_bar, wanted
+
 
 def add_parser(subparsers) -> None:
     p = subparsers.add_parser("record", help="record a planning and servo run to a .viser replay")
@@ -20,6 +22,7 @@ def add_parser(subparsers) -> None:
         metavar="KEY=VALUE",
         help="a planner option (repeatable)",
     )
+    add_quiet(p)
     p.set_defaults(run=run)
 
 
@@ -36,15 +39,17 @@ def run(args: argparse.Namespace) -> int:
     except OSError as exc:
         raise InvalidInput(f"scene: cannot read {args.scene}: {exc.strerror}") from None
     params = {k: _typed(v) for k, v in parse_param_strings(args.param).items()}
-    rec = record_file(
-        scene,
-        args.out,
-        planner=args.planner,
-        seed=args.seed,
-        world=args.world,
-        params=params,
-        servo=not args.no_servo,
-    )
+    with run_bar("record", wanted(args.quiet)) as bar:
+        rec = record_file(
+            scene,
+            args.out,
+            planner=args.planner,
+            seed=args.seed,
+            world=args.world,
+            params=params,
+            servo=not args.no_servo,
+            progress=bar,
+        )
     servo = f", servo {rec.servo_status}" if rec.servo_status else ""
     print(f"{args.out}: {rec.nbytes / 1e6:.2f} MB, plan {rec.status}{servo}")
     return EXIT_OK if rec.status == "success" else EXIT_FAILED

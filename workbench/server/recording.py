@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from workbench.progress import ProgressCallback, RunProgress, report
 from workbench.scene.model import PointScene, Scene
 from workbench.server import backend
 from workbench.server.scene_view import RAW_PATH, SHORTCUT_PATH, SMOOTHED_PATH, SceneView
@@ -50,8 +51,11 @@ def record_bytes(
     world: str = "true",
     params: dict[str, Any] | None = None,
     servo: bool = True,
+    progress: ProgressCallback | None = None,
 ) -> tuple[bytes, Recording]:
-    """Plan (and servo, for arm scenes) while recording; the .viser bytes and a summary."""
+    """Plan (and servo, for arm scenes) while recording; the .viser bytes and a summary.
+    `progress` (workbench.progress) hears the phases (plan, execute, servo with its frames,
+    done); returning False stops the recording with `Cancelled`."""
     import viser
 
     params = dict(params or {})
@@ -63,11 +67,14 @@ def record_bytes(
         ser = server.get_scene_serializer()
         ser.insert_sleep(1.0)
 
-        def progress(p) -> bool:
+        report(progress, RunProgress("plan", 0.0))
+
+        def planned(p) -> bool:
             view.add_tree_nodes(
                 p.new_nodes, p.new_parents, p.new_tree_ids, p.new_collided, force=True
             )
             ser.insert_sleep(0.1)
+            report(progress, RunProgress("plan", 0.05))
             return True
 
         out = backend.run_plan(
@@ -76,7 +83,7 @@ def record_bytes(
             seed=seed,
             world=world,
             params=params,
-            callback=progress,
+            callback=planned,
             callback_every=100,
         )
         if out.tree is not None:
@@ -105,30 +112,39 @@ def record_bytes(
             ser.insert_sleep(0.7)
         servo_status = None
         if out.success and isinstance(scene, Scene):
+            report(progress, RunProgress("execute", 0.25))
             for q in out.smoothed_path:
                 view.set_robot(q)
                 ser.insert_sleep(FRAME_S)
             if servo:
-                servo_status = _record_servo(view, ser, scene, out, seed)
+                report(progress, RunProgress("servo", 0.3))
+                servo_status = _record_servo(view, ser, scene, out, seed, progress)
         ser.insert_sleep(2.0)
         data = ser.serialize()
+        report(progress, RunProgress("done", 1.0, 0.0))
     finally:
         server.stop()
     return data, Recording(out.status, servo_status, len(data))
 
 
-def _record_servo(view: SceneView, ser, scene: Scene, out, seed: int) -> str:
+def _record_servo(view: SceneView, ser, scene: Scene, out, seed: int, progress=None) -> str:
     from workbench.servo.loop import servo
     from workbench.world import ArmWorld
 
     world = ArmWorld.from_scene(scene, include_target=False)
     assert view.robot is not None
+
+    def frame(event: RunProgress) -> bool:  # servo frames fill 0.3-0.95 of the recording
+        report(progress, RunProgress("servo", 0.3 + 0.65 * event.fraction, event.eta_s))
+        return True
+
     res = servo(
         view.robot.copy(),
         scene,
         np.asarray(out.goal, float),
         is_valid=world.is_state_valid,
         rng=np.random.default_rng(seed),
+        progress=None if progress is None else frame,
     )
     qs = np.asarray(res.history.q, float)
     t = np.asarray(res.history.t, float)
