@@ -36,11 +36,11 @@ COLUMNS = [
 ]
 
 
-def trial(method: str, seed: int) -> dict[str, Any]:
+def trial(method: str, seed: int, family: str = "orchard") -> dict[str, Any]:
     from workbench.picking import pick
     from workbench.scene import random_scene
 
-    r = pick(random_scene(seed), method=method, seed=seed)
+    r = pick(random_scene(seed, family=family), method=method, seed=seed)
     cost = None if r.plan is None or not r.plan.success else r.plan.stats["path_cost_rad"]
     return {
         "method": method,
@@ -54,7 +54,7 @@ def trial(method: str, seed: int) -> dict[str, Any]:
     }
 
 
-def _trial(args: tuple[str, int]) -> dict[str, Any]:
+def _trial(args: tuple[str, int, str]) -> dict[str, Any]:
     return trial(*args)
 
 
@@ -82,9 +82,9 @@ def summarise_method(method: str, records: list[dict[str, Any]]) -> dict[str, An
 
 
 def benchmark(
-    runs: int, seed: int, methods, jobs: int = 2, *, quiet: bool = False
+    runs: int, seed: int, methods, jobs: int = 2, *, quiet: bool = False, family: str = "orchard"
 ) -> tuple[list, dict]:
-    tasks = [(m, seed + i) for i in range(runs) for m in methods]
+    tasks = [(m, seed + i, family) for i in range(runs) for m in methods]
     records: dict[str, list] = {m: [] for m in methods}
     if jobs > 1:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
@@ -103,10 +103,13 @@ def run(args: argparse.Namespace) -> int:
     runs = args.runs if args.runs is not None else 100
     jobs = getattr(args, "jobs", None) or 2
     methods = tuple(getattr(args, "methods", None) or METHODS)
-    rows, records = benchmark(runs, args.seed, methods, jobs, quiet=getattr(args, "quiet", False))
-    out = BenchmarkOutput(
-        "harvest", args.out or "out/bench-harvest", {"runs": runs, "seed": args.seed}
-    )
+    family = getattr(args, "family", None) or "orchard"
+    quiet = getattr(args, "quiet", False)
+    rows, records = benchmark(runs, args.seed, methods, jobs, quiet=quiet, family=family)
+    params = {"runs": runs, "seed": args.seed}
+    if family != "orchard":
+        params["family"] = family
+    out = BenchmarkOutput("harvest", args.out or "out/bench-harvest", params)
 
     def plot_errors(fig) -> None:
         ax = fig.add_subplot(111)
@@ -122,7 +125,8 @@ def run(args: argparse.Namespace) -> int:
         rows,
         columns=COLUMNS,
         plots={"final_error": plot_errors},
-        title=f"bench harvest: {runs} picking trials per method (paper Table 2 protocol)",
+        title=f"bench harvest: {runs} picking trials per method (paper Table 2 protocol)"
+        + ("" if family == "orchard" else f", {family} scenes"),
         extra={"trials": [r for m in methods for r in records[m]]},
     )
     return 0, paths["md"].read_text(encoding="utf-8")

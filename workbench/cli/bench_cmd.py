@@ -66,6 +66,12 @@ def add_parser(subparsers) -> None:
                 default=None,
                 help="methods to run (default: rrt rrt-star-connect informed-rrt-star vs-irrt)",
             )
+            q.add_argument(
+                "--family",
+                choices=("orchard", "dense"),
+                default="orchard",
+                help="scene family of the trials (workbench scene random --family)",
+            )
         if name == "peers":  # the peers engineer's options (workbench.bench.peers)
             q.add_argument(
                 "--mode",

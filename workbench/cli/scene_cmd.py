@@ -12,6 +12,12 @@ def add_parser(subparsers) -> None:
     r = sub.add_parser("random", help="a seeded random orchard scene (JSON on stdout or --out)")
     r.add_argument("--seed", type=int, required=True, help="the seed: same seed, same scene")
     r.add_argument("--out", metavar="FILE", help="write the scene here instead of stdout")
+    r.add_argument(
+        "--family",
+        choices=("orchard", "dense"),
+        default="orchard",
+        help="orchard (default) or dense: a crowded cluster round the target",
+    )
 
     v = sub.add_parser("validate", help="check a scene or point-scene file; exit 2 if invalid")
     v.add_argument("file", metavar="FILE")
@@ -35,7 +41,7 @@ def _run_random(args: argparse.Namespace) -> int:
 
     if args.seed < 0:
         raise ValueError(f"--seed: must be >= 0, got {args.seed}")
-    text = dumps_scene(random_scene(args.seed))
+    text = dumps_scene(random_scene(args.seed, family=args.family))
     if args.out:
         try:
             write_text_atomic(args.out, text)

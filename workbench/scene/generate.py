@@ -293,14 +293,16 @@ def _sample_view(rng: np.random.Generator, target: Sphere) -> np.ndarray | None:
     return _look_at(cam, c, roll)
 
 
-def _clear_of(shape, target: Sphere, cam: np.ndarray, min_gap: float) -> bool:
+def _clear_of(
+    shape, target: Sphere, cam: np.ndarray, min_gap: float, corridor: float = APPROACH_RADIUS
+) -> bool:
     c = np.asarray(target.center, dtype=float)
     if isinstance(shape, Leaf):
         if point_leaf_distance(c, shape) < target.radius + min_gap:
             return False
     elif sphere_gap(target, shape) < min_gap:
         return False
-    return _corridor_clear(shape, cam, c, APPROACH_RADIUS)
+    return _corridor_clear(shape, cam, c, corridor)
 
 
 def _away_from_robot(shape, min_distance: float) -> bool:
@@ -406,19 +408,106 @@ def _sample_leaves(rng, target: Sphere, cam: np.ndarray, branches: list[Capsule]
     return leaves
 
 
+# -- the dense family: a crowded cluster round the target ------------------------------------
+
+DENSE_CORRIDOR = 0.05  # m: the start view's line to the target kept free (narrower than the
+# gripper's APPROACH_RADIUS: in a cluster the neighbours crowd the approach)
+DENSE_NEAR = 0.10  # m from the target's surface: "within about 10 cm" (issue 13)
+DENSE_MIN_FRUITS, DENSE_MIN_BRANCHES = 5, 6
+
+
+def _dense_fruits(rng, target: Sphere, cam: np.ndarray) -> list[Sphere]:
+    """5-8 neighbours, their surfaces 3-40 mm from the target's."""
+    fruits: list[Sphere] = []
+    for _ in range(int(rng.integers(5, 9))):
+        for _try in range(60):
+            r = rng.uniform(0.03, 0.045)
+            center = np.asarray(target.center) + _unit(rng) * (
+                target.radius + r + rng.uniform(0.003, 0.04)
+            )
+            f = Sphere(center=_round(center), radius=round(r, _DIGITS))
+            if (
+                f.center[2] - f.radius > 0.02
+                and _clear_of(f, target, cam, 0.003, DENSE_CORRIDOR)
+                and all(sphere_gap(f, g) > 0.002 for g in fruits)
+                and _away_from_robot(f, 0.15)
+            ):
+                fruits.append(f)
+                break
+    return fruits
+
+
+def _dense_branches(rng, target: Sphere, cam: np.ndarray, fruits) -> list[Capsule]:
+    """6-9 branches passing 10-40 mm from the target's surface, then a trunk and a limb."""
+    n_near = int(rng.integers(6, 10))
+    branches: list[Capsule] = []
+    for k in range(n_near + 2):
+        for _try in range(60):
+            if k < n_near:
+                b = _near_branch(rng, target)
+            else:
+                b = _structural_branch(rng, target, trunk=k == n_near)
+            if (
+                _clear_of(b, target, cam, 0.008, DENSE_CORRIDOR)
+                and all(sphere_gap(f, b) > 0.002 for f in fruits)
+                and _away_from_robot(b, 0.15)
+            ):
+                branches.append(b)
+                break
+    return branches
+
+
+def _dense_leaves(rng, target: Sphere, cam: np.ndarray, branches) -> list[Leaf]:
+    """3-8 leaves on the branches nearest the target."""
+    c = np.asarray(target.center)
+    near = [b for b in branches if point_segment_distance(c, b.p0, b.p1) < 0.1] or branches
+    leaves: list[Leaf] = []
+    for _ in range(int(rng.integers(3, 9))):
+        for _try in range(30):
+            b = near[int(rng.integers(0, len(near)))]
+            t = rng.uniform(0.0, 1.0)
+            on_branch = np.asarray(b.p0) + t * (np.asarray(b.p1) - np.asarray(b.p0))
+            r = rng.uniform(0.02, 0.035)
+            center = on_branch + _unit(rng) * (b.radius + r * rng.uniform(0.3, 1.0))
+            leaf = Leaf(center=_round(center), normal=_round(_unit(rng)), radius=round(r, _DIGITS))
+            if center[2] > 0.02 and _clear_of(leaf, target, cam, 0.004, DENSE_CORRIDOR):
+                leaves.append(leaf)
+                break
+    return leaves
+
+
+def crowding(scene: Scene, within: float = DENSE_NEAR) -> tuple[int, int]:
+    """(fruits, branches) whose surfaces come within `within` m of the target's surface."""
+    t = scene.target
+    fruits = sum(sphere_gap(t, f) <= within for f in scene.fruits)
+    branches = sum(sphere_gap(t, b) <= within for b in scene.branches)
+    return int(fruits), int(branches)
+
+
 def _nominal(target: Sphere) -> np.ndarray:
     """An elbow-up configuration facing the target: IK solutions near it look natural."""
     return np.array([math.atan2(target.center[1], target.center[0]), -1.6, 1.4, -1.4, -1.57, 0.0])
 
 
-def random_scene(seed: int) -> Scene:
+FAMILIES = ("orchard", "dense")
+
+
+def random_scene(seed: int, family: str = "orchard") -> Scene:
     """A seeded random orchard scene that passes `validate_scene`, whose start configuration
-    is collision-free and sees the whole target, and whose fruit can be picked."""
+    is collision-free and sees the whole target, and whose fruit can be picked.
+
+    family "orchard" (the default; its scenes are a contract, unchanged since round 1) or
+    "dense": a crowded cluster, at least DENSE_MIN_FRUITS fruits and DENSE_MIN_BRANCHES
+    branches within DENSE_NEAR of the target's surface, leaves on them, and only a
+    DENSE_CORRIDOR-wide line of sight kept free from the start view."""
     from workbench.robot import CAMERA, TCP, UR3
     from workbench.world import ArmWorld
 
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed: must be an integer >= 0, got {seed!r}")
+    if family not in FAMILIES:
+        raise ValueError(f"family: {family!r} is not one of {', '.join(FAMILIES)}")
+    dense = family == "dense"
     rng = np.random.default_rng(int(seed))
     robot = UR3()
     camera_M_tcp = robot.camera_M_tcp
@@ -434,11 +523,16 @@ def random_scene(seed: int) -> Scene:
         wrapped = (solutions - nominal + math.pi) % (2 * math.pi) - math.pi
         order = np.argsort(np.linalg.norm(wrapped, axis=1), kind="stable")
         cam = oMcam[:3, 3]
-        fruits = _sample_fruits(rng, target, cam)
-        branches = _sample_branches(rng, target, cam, fruits)
-        leaves = _sample_leaves(rng, target, cam, branches) if branches else []
+        if dense:
+            fruits = _dense_fruits(rng, target, cam)
+            branches = _dense_branches(rng, target, cam, fruits)
+            leaves = _dense_leaves(rng, target, cam, branches) if branches else []
+        else:
+            fruits = _sample_fruits(rng, target, cam)
+            branches = _sample_branches(rng, target, cam, fruits)
+            leaves = _sample_leaves(rng, target, cam, branches) if branches else []
         base = Scene(
-            name=f"orchard-{int(seed)}",
+            name=f"{family}-{int(seed)}",
             robot=RobotPlacement(),
             target=target,
             fruits=tuple(fruits),
@@ -446,6 +540,10 @@ def random_scene(seed: int) -> Scene:
             boxes=(GROUND,),
             leaves=tuple(leaves),
         )
+        if dense:
+            n_fruits, n_branches = crowding(base)
+            if n_fruits < DENSE_MIN_FRUITS or n_branches < DENSE_MIN_BRANCHES:
+                continue
         world = ArmWorld.from_scene(base, robot)
         for i in order:
             q = np.array(_round(solutions[i]))
