@@ -135,3 +135,33 @@ def test_random_capsules_near_the_camera_match_the_reference(p0, p1, radius):
     scene = scene_of(branches=(Capsule(p0=p0, p1=p1, radius=radius),))
     camera = RGBDCamera()
     assert_same_frame(camera.render(scene, np.eye(4)), camera.render_reference(scene, np.eye(4)))
+
+
+class _ReferenceCamera(RGBDCamera):
+    """The servo's camera with round 1's numpy renderer."""
+
+    def render(self, scene, oMc, rng=None, roi=None):
+        return self.render_reference(scene, oMc, rng, roi)
+
+
+def test_servo_trajectory_is_the_same_with_the_reference_renderer(robot):
+    from pathlib import Path
+
+    from workbench.scene import load_scene
+    from workbench.servo.loop import LoopOptions, servo
+
+    scene = load_scene(Path(__file__).resolve().parents[1] / "scenes" / "demo.json")
+    q0 = np.array(scene.robot.start)
+    opt = LoopOptions(timeout_s=0.8, roi_margin=1.0)
+    new = servo(robot, scene, q0, opt, rng=np.random.default_rng(3))
+    ref = servo(
+        robot,
+        scene,
+        q0,
+        opt,
+        rng=np.random.default_rng(3),
+        camera=_ReferenceCamera(scene.intrinsics),
+    )
+    assert new.frames == ref.frames
+    np.testing.assert_array_equal(new.history.q, ref.history.q)
+    np.testing.assert_array_equal(new.history.uv, ref.history.uv)
