@@ -293,16 +293,17 @@ def _sample_view(rng: np.random.Generator, target: Sphere) -> np.ndarray | None:
     return _look_at(cam, c, roll)
 
 
-def _clear_of(
-    shape, target: Sphere, cam: np.ndarray, min_gap: float, corridor: float = APPROACH_RADIUS
-) -> bool:
+def _clear_of(shape, target: Sphere, cam: np.ndarray, min_gap: float, short: float = 0.0) -> bool:
+    """The shape keeps `min_gap` from the target and out of the approach corridor, which runs
+    from the camera to `short` m before the target's centre."""
     c = np.asarray(target.center, dtype=float)
     if isinstance(shape, Leaf):
         if point_leaf_distance(c, shape) < target.radius + min_gap:
             return False
     elif sphere_gap(target, shape) < min_gap:
         return False
-    return _corridor_clear(shape, cam, c, corridor)
+    end = c - short * (c - cam) / np.linalg.norm(c - cam) if short else c
+    return _corridor_clear(shape, cam, end, APPROACH_RADIUS)
 
 
 def _away_from_robot(shape, min_distance: float) -> bool:
@@ -410,8 +411,6 @@ def _sample_leaves(rng, target: Sphere, cam: np.ndarray, branches: list[Capsule]
 
 # -- the dense family: a crowded cluster round the target ------------------------------------
 
-DENSE_CORRIDOR = 0.05  # m: the start view's line to the target kept free (narrower than the
-# gripper's APPROACH_RADIUS: in a cluster the neighbours crowd the approach)
 DENSE_NEAR = 0.10  # m from the target's surface: "within about 10 cm" (issue 13)
 DENSE_MIN_FRUITS, DENSE_MIN_BRANCHES = 5, 6
 
@@ -428,7 +427,7 @@ def _dense_fruits(rng, target: Sphere, cam: np.ndarray) -> list[Sphere]:
             f = Sphere(center=_round(center), radius=round(r, _DIGITS))
             if (
                 f.center[2] - f.radius > 0.02
-                and _clear_of(f, target, cam, 0.003, DENSE_CORRIDOR)
+                and _clear_of(f, target, cam, 0.003, target.radius)
                 and all(sphere_gap(f, g) > 0.002 for g in fruits)
                 and _away_from_robot(f, 0.15)
             ):
@@ -448,7 +447,7 @@ def _dense_branches(rng, target: Sphere, cam: np.ndarray, fruits) -> list[Capsul
             else:
                 b = _structural_branch(rng, target, trunk=k == n_near)
             if (
-                _clear_of(b, target, cam, 0.008, DENSE_CORRIDOR)
+                _clear_of(b, target, cam, 0.008, target.radius)
                 and all(sphere_gap(f, b) > 0.002 for f in fruits)
                 and _away_from_robot(b, 0.15)
             ):
@@ -470,7 +469,7 @@ def _dense_leaves(rng, target: Sphere, cam: np.ndarray, branches) -> list[Leaf]:
             r = rng.uniform(0.02, 0.035)
             center = on_branch + _unit(rng) * (b.radius + r * rng.uniform(0.3, 1.0))
             leaf = Leaf(center=_round(center), normal=_round(_unit(rng)), radius=round(r, _DIGITS))
-            if center[2] > 0.02 and _clear_of(leaf, target, cam, 0.004, DENSE_CORRIDOR):
+            if center[2] > 0.02 and _clear_of(leaf, target, cam, 0.004, target.radius):
                 leaves.append(leaf)
                 break
     return leaves
@@ -498,8 +497,9 @@ def random_scene(seed: int, family: str = "orchard") -> Scene:
 
     family "orchard" (the default; its scenes are a contract, unchanged since round 1) or
     "dense": a crowded cluster, at least DENSE_MIN_FRUITS fruits and DENSE_MIN_BRANCHES
-    branches within DENSE_NEAR of the target's surface, leaves on them, and only a
-    DENSE_CORRIDOR-wide line of sight kept free from the start view."""
+    branches within DENSE_NEAR of the target's surface, leaves on them; the gripper-wide
+    corridor from the start view is kept free only up to the target's front surface, so
+    neighbours crowd its sides and back (where the fingers close)."""
     from workbench.robot import CAMERA, TCP, UR3
     from workbench.world import ArmWorld
 
