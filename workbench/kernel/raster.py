@@ -53,64 +53,10 @@ def _lambert(px, py, pz, nx, ny, nz):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _sphere(prim, dx, dy):
-    """(t, lam) of the ray (dx, dy, 1) against a sphere; t = inf for no hit."""
-    C0, C1, C2, r, c = prim[P], prim[P + 1], prim[P + 2], prim[P + 3], prim[P + 4]
-    a = dx * dx + dy * dy + 1.0
-    b = dx * C0 + dy * C1 + C2
-    disc = b * b - a * c
-    if not disc >= 0.0:
-        return np.inf, 0.0
-    t = (b - np.sqrt(disc)) / a
-    if not t > _EPS:
-        return np.inf, 0.0
-    px, py, pz = dx * t, dy * t, t
-    return t, _lambert(px, py, pz, (px - C0) / r, (py - C1) / r, (pz - C2) / r)
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _capsule(prim, dx, dy):
-    """Quilez's capsule intersection (the reference's `_capsule`), one ray."""
-    p00, p01, p02 = prim[P], prim[P + 1], prim[P + 2]
-    p10, p11, p12 = prim[P + 3], prim[P + 4], prim[P + 5]
-    ba0, ba1, ba2 = prim[P + 6], prim[P + 7], prim[P + 8]
-    baba, baoa, c, r, rr = prim[P + 9], prim[P + 10], prim[P + 11], prim[P + 12], prim[P + 13]
-    oa0, oa1, oa2 = -p00, -p01, -p02
-    bard = dx * ba0 + dy * ba1 + ba2
-    rdoa = dx * oa0 + dy * oa1 + oa2
-    rdrd = dx * dx + dy * dy + 1.0
-    a = baba * rdrd - bard * bard
-    b = baba * rdoa - baoa * bard
-    h = b * b - a * c
-    if not h >= 0.0:
-        return np.inf, 0.0
-    t_body = (-b - np.sqrt(h)) / a
-    y = baoa + t_body * bard
-    if y > 0.0 and y < baba and t_body > _EPS:
-        t = t_body
-    else:
-        if y <= 0.0:
-            pcx, pcy, pcz = p00, p01, p02
-        else:
-            pcx, pcy, pcz = p10, p11, p12
-        bb = -(dx * pcx + dy * pcy + pcz)
-        cc = pcx * pcx + pcy * pcy + pcz * pcz - rr
-        hh = bb * bb - rdrd * cc
-        if not hh >= 0.0:
-            return np.inf, 0.0
-        t = (-bb - np.sqrt(hh)) / rdrd
-        if not t > _EPS:
-            return np.inf, 0.0
-    px, py, pz = dx * t, dy * t, t
-    s = ((px - p00) * ba0 + (py - p01) * ba1 + (pz - p02) * ba2) / baba
-    s = min(max(s, 0.0), 1.0)
-    qx, qy, qz = p00 + s * ba0, p01 + s * ba1, p02 + s * ba2
-    return t, _lambert(px, py, pz, (px - qx) / r, (py - qy) / r, (pz - qz) / r)
-
-
-@numba.njit(cache=True, error_model="numpy")
 def _box(prim, dx, dy):
-    """The slab test in the box frame, in float32 as the reference does it."""
+    """(t, lam) of one ray against a box: the slab test in the box frame, in float32 as the
+    reference does it, NaN propagating as numpy's minimum, maximum and argmax do (the row
+    pass sends the rare rays that meet a NaN here)."""
     dx32, dy32 = np.float32(dx), np.float32(dy)
     t_near = np.float32(0.0)
     t_far = np.float32(0.0)
@@ -137,27 +83,6 @@ def _box(prim, dx, dy):
     if not (t_near <= t_far and t_near > np.float32(_EPS)):  # compared in float32, as numpy does
         return np.inf, 0.0
     return np.float64(t_near), abs(np.float64(d_ax)) / np.sqrt(dx * dx + dy * dy + 1.0)
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _disc(prim, dx, dy):
-    c0, c1, c2 = prim[P], prim[P + 1], prim[P + 2]
-    n0, n1, n2 = prim[P + 3], prim[P + 4], prim[P + 5]
-    nc, rr = prim[P + 6], prim[P + 7]
-    nd = dx * n0 + dy * n1 + n2
-    t = nc / nd
-    px = dx * t - c0
-    py = dy * t - c1
-    pz = t - c2
-    if not (px * px + py * py + pz * pz <= rr and t > _EPS and np.isfinite(t)):
-        return np.inf, 0.0
-    return t, abs(dx * n0 + dy * n1 + n2) / np.sqrt(dx * dx + dy * dy + 1.0)
-
-
-# Row passes: the first loop over a crop row computes every pixel's hit distance with selects
-# only (no early exits), which LLVM vectorises; the second shades the pixels that win the
-# z-test. Values are the scalar functions' above, bit for bit (vector sqrt and division are
-# IEEE-exact, and nothing is contracted into fused multiply-adds).
 
 
 @numba.njit(cache=True, error_model="numpy")
