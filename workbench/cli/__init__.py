@@ -21,6 +21,7 @@ COMMANDS = (
     ("pick", "workbench.cli.pick_cmd"),
     ("servo-sim", "workbench.cli.servo_cmd"),
     ("bench", "workbench.cli.bench_cmd"),
+    ("sweep", "workbench.cli.sweep_cmd"),
     ("scene", "workbench.cli.scene_cmd"),
     ("record", "workbench.cli.record_cmd"),
 )
