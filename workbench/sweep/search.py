@@ -7,8 +7,8 @@ runs until that many trials are finished, counting those of earlier or other pro
 
 The objective is constrained, not penalised (`workbench.sweep.summary`): the trial's value is
 the objective (median planning + smoothing time by default), and the constraint
-`min_success - success rate <= 0` goes to the TPE sampler's `constraints_func`, which ranks a
-feasible trial above any infeasible one. A trial interrupted by the user is told FAIL and its
+`min_success - success rate <= 0` is the trial's Optuna constraint (`Trial.set_constraint`),
+with which the TPE sampler ranks a feasible trial above any infeasible one. A trial interrupted by the user is told FAIL and its
 setting queued again, so the next process evaluates it first (its finished runs are in the
 run table and are not run twice).
 """
@@ -32,7 +32,7 @@ log = logging.getLogger(__name__)
 
 STUDY_NAME = "workbench-sweep"
 SQLITE_SUFFIXES = (".db", ".sqlite", ".sqlite3")
-CONSTRAINT = "constraint"  # user attribute: [min_success - success rate]
+CONSTRAINT = "success"  # the trial's constraint: min_success - success rate <= 0
 COUNTED = ("COMPLETE", "PRUNED")  # states that count towards `trials`
 
 TrialCallback = Callable[[Mapping[str, Any]], None]
@@ -49,22 +49,20 @@ def storage(path: str | Path) -> Any:
     return JournalStorage(JournalFileBackend(str(p)))
 
 
-def _constraints(trial: Any) -> Sequence[float]:
-    return trial.user_attrs.get(CONSTRAINT, [1.0])
-
-
 def open_study(path: str | Path, identity: Mapping[str, Any], seed: int = 0) -> Any:
-    """Create or load the study; refuse one made for another sweep (planner, axes, scenes)."""
+    """Create or load the study; refuse one made for another sweep (planner, axes, scenes).
+
+    The sampler's seed mixes `seed` with the trials already in the study: a resumed search
+    must not replay the random start-up proposals of the run it resumes."""
+    import numpy as np
     import optuna
 
-    sampler = optuna.samplers.TPESampler(seed=seed, constraints_func=_constraints)
     study = optuna.create_study(
-        study_name=STUDY_NAME,
-        storage=storage(path),
-        direction="minimize",
-        sampler=sampler,
-        load_if_exists=True,
+        study_name=STUDY_NAME, storage=storage(path), direction="minimize", load_if_exists=True
     )
+    n = len(study.get_trials(deepcopy=False))
+    mixed = int(np.random.SeedSequence([seed, n]).generate_state(1)[0])
+    study.sampler = optuna.samplers.TPESampler(seed=mixed)
     stored = study.user_attrs.get("sweep")
     if stored is None:
         study.set_user_attr("sweep", dict(identity))
@@ -154,7 +152,7 @@ def search(
         rows = [r for r in table.rows() if r["setting"] == key]
         summary = summarise_setting(rows)
         value = objective_value(summary, objective)
-        trial.set_user_attr(CONSTRAINT, [min_success - summary["success_rate"]])
+        trial.set_constraint(CONSTRAINT, min_success - summary["success_rate"])
         trial.set_user_attr("success_rate", summary["success_rate"])
         trial.set_user_attr("setting", key)
         study.tell(trial, value)
@@ -171,7 +169,7 @@ def trial_records(study: Any) -> list[dict[str, Any]]:
     out = []
     for t in study.get_trials(deepcopy=False):
         value = t.value if t.value is not None and math.isfinite(t.value) else None
-        constraint = t.user_attrs.get(CONSTRAINT)
+        constraint = t.constraints.get(CONSTRAINT)
         out.append(
             {
                 "number": t.number,
@@ -179,7 +177,7 @@ def trial_records(study: Any) -> list[dict[str, Any]]:
                 "params": dict(t.params),
                 "value": value,
                 "success_rate": t.user_attrs.get("success_rate"),
-                "feasible": None if constraint is None else constraint[0] <= 0,
+                "feasible": None if constraint is None else constraint <= 0,
                 "invalid": t.user_attrs.get("invalid"),
             }
         )
