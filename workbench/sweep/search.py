@@ -8,9 +8,9 @@ runs until that many trials are finished, counting those of earlier or other pro
 The objective is constrained, not penalised (`workbench.sweep.summary`): the trial's value is
 the objective (median planning + smoothing time by default), and the constraint
 `min_success - success rate <= 0` is the trial's Optuna constraint (`Trial.set_constraint`),
-with which the TPE sampler ranks a feasible trial above any infeasible one. A trial interrupted by the user is told FAIL and its
-setting queued again, so the next process evaluates it first (its finished runs are in the
-run table and are not run twice).
+with which the TPE sampler ranks a feasible trial above any infeasible one. A trial
+interrupted by the user is told FAIL and its setting queued again, so the next process
+evaluates it first (its finished runs are in the run table and are not run twice).
 """
 
 from __future__ import annotations
