@@ -2,17 +2,18 @@
 
 `runs` picking trials per method on seeded orchard scenes: trial i is `random_scene(seed + i)`
 with `pick(..., seed=seed + i)`, so every method meets the same scenes and the same sampled
-vision and joint errors. Trials run in `--jobs` processes (each trial is deterministic).
+vision and joint errors. Trials run on the shared executor (`--workers`/`--jobs` processes of
+a Dask LocalCluster, or `--scheduler`); each trial is deterministic.
 """
 
 from __future__ import annotations
 
 import argparse
 from collections import Counter
-from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 from workbench.bench.common import BenchmarkOutput, progress, summarise
+from workbench.sweep.executor import Executor
 
 METHODS = ("rrt", "rrt-star-connect", "informed-rrt-star", "vs-irrt")
 # The paper's Table 2: path cost (rad), time per pick (s), success (%).
@@ -81,14 +82,15 @@ def summarise_method(method: str, records: list[dict[str, Any]]) -> dict[str, An
     }
 
 
-def benchmark(runs: int, seed: int, methods, jobs: int = 2) -> tuple[list, dict]:
+def benchmark(
+    runs: int, seed: int, methods, jobs: int = 2, scheduler: str | None = None
+) -> tuple[list, dict]:
+    """jobs: worker processes of the executor (`workbench.sweep.executor`; 1: this process),
+    or scheduler: an existing Dask cluster's address."""
     tasks = [(m, seed + i) for i in range(runs) for m in methods]
     records: dict[str, list] = {m: [] for m in methods}
-    if jobs > 1:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            results = list(progress(pool.map(_trial, tasks), "harvest", total=len(tasks)))
-    else:
-        results = [_trial(t) for t in progress(tasks, "harvest")]
+    with Executor(workers=None if scheduler else jobs, scheduler=scheduler) as executor:
+        results = list(progress(executor.map(_trial, tasks), "harvest", total=len(tasks)))
     for r in results:
         records[r["method"]].append(r)
     return [summarise_method(m, records[m]) for m in methods], records
@@ -98,9 +100,9 @@ def run(args: argparse.Namespace) -> int:
     if getattr(args, "param", None):
         raise ValueError("--param is not supported by bench harvest (the methods use defaults)")
     runs = args.runs if args.runs is not None else 100
-    jobs = getattr(args, "jobs", None) or 2
+    jobs = getattr(args, "workers", None) or getattr(args, "jobs", None) or 2
     methods = tuple(getattr(args, "methods", None) or METHODS)
-    rows, records = benchmark(runs, args.seed, methods, jobs)
+    rows, records = benchmark(runs, args.seed, methods, jobs, getattr(args, "scheduler", None))
     out = BenchmarkOutput(
         "harvest", args.out or "out/bench-harvest", {"runs": runs, "seed": args.seed}
     )

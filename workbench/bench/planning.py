@@ -25,6 +25,7 @@ from workbench.endpoint import EndpointOptions
 from workbench.planners import make_options, parse_param_strings
 from workbench.scene import random_scene
 from workbench.smoothing import SmoothingOptions
+from workbench.sweep.executor import Executor
 from workbench.world.arm import ArmWorld
 
 log = logging.getLogger(__name__)
@@ -167,17 +168,29 @@ def benchmark(
     *,
     endpoint: dict[str, Any] | None = None,
     smoothing: SmoothingOptions | None = None,
+    workers: int = 1,
+    scheduler: str | None = None,
 ) -> tuple[list[dict[str, Any]], dict[str, list[dict[str, Any]]]]:
     """Rows (one per planner) and the per-run records. params: planner -> its options;
-    endpoint: `EndpointOptions` for every problem; smoothing: for every planner."""
+    endpoint: `EndpointOptions` for every problem; smoothing: for every planner.
+    workers / scheduler: the executor's (`workbench.sweep.executor`; 1 worker: this process)."""
     params = params or {}
-    cases = orchard_problems(runs, seed, **(endpoint or {}))
+    tasks = [(i, seed, tuple(planners), params, endpoint or {}, smoothing) for i in range(runs)]
     records: dict[str, list[dict[str, Any]]] = {p: [] for p in planners}
-    for case in progress(cases, "planning"):
-        for planner in planners:
-            record = run_planner(case, planner, params.get(planner, {}), smoothing)
-            records[planner].append(record)
+    with Executor(workers=None if scheduler else workers, scheduler=scheduler) as executor:
+        for case_records in progress(executor.map(_case_records, tasks), "planning", total=runs):
+            for planner, record in zip(planners, case_records, strict=True):
+                records[planner].append(record)
     return [summarise_runs(p, records[p]) for p in planners], records
+
+
+def _case_records(task: tuple) -> list[dict[str, Any]]:
+    """Case i's records, one per planner: an executor task, so the case is built where it
+    runs (the same problem as `orchard_problems(runs, seed)[i]`: it depends on seed + i only)."""
+    index, seed, planners, params, endpoint, smoothing = task
+    (case,) = orchard_problems(1, seed + index, **endpoint)
+    case = dataclasses.replace(case, index=index)
+    return [run_planner(case, p, params.get(p, {}), smoothing) for p in planners]
 
 
 def parse_bench_params(pairs: Sequence[str]) -> tuple[dict[str, Any], dict, SmoothingOptions]:
@@ -208,7 +221,14 @@ def run(args: argparse.Namespace) -> int:
     planners = tuple(getattr(args, "planners", None) or PLANNERS)
     irrt_kw, endpoint_kw, smoothing = parse_bench_params(getattr(args, "param", None) or [])
     rows, records = benchmark(
-        runs, seed, planners, {"irrt": irrt_kw}, endpoint=endpoint_kw, smoothing=smoothing
+        runs,
+        seed,
+        planners,
+        {"irrt": irrt_kw},
+        endpoint=endpoint_kw,
+        smoothing=smoothing,
+        workers=getattr(args, "workers", None) or 1,
+        scheduler=getattr(args, "scheduler", None),
     )
     output = BenchmarkOutput(
         "planning",

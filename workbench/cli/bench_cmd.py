@@ -52,9 +52,25 @@ def add_parser(subparsers) -> None:
                 default=None,
                 help="sample budget of the `budget` mode (2266, the paper's RRT*-Connect)",
             )
+        if name in ("planning", "harvest"):  # the shared executor (workbench.sweep.executor)
+            cluster = q.add_mutually_exclusive_group()
+            cluster.add_argument(
+                "--workers",
+                type=int,
+                default=None,
+                metavar="N",
+                help="Dask LocalCluster worker processes (default: planning 1, i.e. this "
+                "process; harvest 2)",
+            )
+            cluster.add_argument(
+                "--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, tcp://HOST:PORT"
+            )
         if name == "harvest":
             q.add_argument(
-                "--jobs", type=int, default=2, help="trials run in this many processes (2)"
+                "--jobs",
+                type=int,
+                default=2,
+                help="trials run in this many processes (2; --workers)",
             )
             q.add_argument(
                 "--methods",

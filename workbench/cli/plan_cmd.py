@@ -27,15 +27,26 @@ def add_parser(subparsers) -> None:
         help="set an option (gamma, lambda, p_goal, p_min, p_max, step, max_iterations, "
         "density_reduction, ellipsoid, adaptive, shortcut, bspline, ...); repeatable",
     )
+    p.add_argument(
+        "--params",
+        metavar="FILE",
+        help="read options from a JSON object (e.g. a sweep's best-params.json); "
+        "--param values given as well override the file's",
+    )
     p.set_defaults(run=run)
 
 
-def parse_params(planner: str, pairs: list[str]) -> dict:
-    """--param key=value strings -> typed options (`workbench.api.typed_plan_params`)."""
+def parse_params(planner: str, pairs: list[str], params_file: str | None = None) -> dict:
+    """--params FILE then --param key=value strings -> typed options
+    (`workbench.api.typed_plan_params`)."""
     from workbench.api import typed_plan_params
     from workbench.cli import InvalidInput
 
     raw: dict[str, str] = {}
+    if params_file is not None:
+        from workbench.params_file import read_params_file
+
+        raw.update(read_params_file(params_file))
     for pair in pairs:
         key, sep, value = pair.partition("=")
         if not sep or not key:
@@ -48,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
     from workbench.scene import PointScene, load_any
 
     scene = load_any(args.scene)
-    params = parse_params(args.planner, args.param)
+    params = parse_params(args.planner, args.param, getattr(args, "params", None))
     if isinstance(scene, PointScene):
         from workbench.points_api import plan_points
 

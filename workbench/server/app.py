@@ -98,6 +98,7 @@ class Session:
         )
         self.outcome: backend.Outcome | None = None
         self.plan_params: dict[str, Any] | None = None  # options of the last plan started
+        self.loaded_params: dict[str, Any] = {}  # "Load parameters" options without a widget
         self.runs: list[dict[str, Any]] = []  # comparison rows on the current scene
         self.timings: list[Timing] = []
         self.gizmo: Any = None
@@ -130,6 +131,9 @@ class Session:
         b["Demo"].on_click(lambda _e: self.demo())
         b["Compare A/B"].on_click(lambda _e: self.compare_ab())
         c.upload.on_upload(lambda _e: self.load_upload(c.upload.value.name, c.upload.value.content))
+        c.params_upload.on_upload(
+            lambda _e: self.load_params(c.params_upload.value.name, c.params_upload.value.content)
+        )
         c.show_tree.on_update(lambda _e: self._set_tree_visible(c.show_tree.value))
         c.show_perceived.on_update(lambda _e: self.toggle_perceived(c.show_perceived.value))
         c.collision_geometry.on_update(
@@ -213,6 +217,22 @@ class Session:
         self.jobs.cancel()
         self.jobs.wait_idle(10.0)
         self.set_scene(scene)
+        return True
+
+    def load_params(self, name: str, content: bytes) -> bool:
+        """A parameter file from the page onto the panel; a bad one shows the error and
+        changes nothing (`workbench.server.params_upload`)."""
+        from workbench.server import params_upload
+
+        try:
+            self.loaded_params = params_upload.load(self.controls, name, content)
+        except ValueError as exc:
+            self.controls.show_message(f"could not load parameters: {exc}")
+            return False
+        kept = ", ".join(f"{k}={v}" for k, v in self.loaded_params.items())
+        self.controls.show_message(
+            f"loaded parameters from {name}" + (f" ({kept})" if kept else "")
+        )
         return True
 
     def random_scene(self) -> None:
@@ -386,7 +406,7 @@ class Session:
     # -- planning ---------------------------------------------------------------------------
     def current_request(self) -> tuple[str, int, str, dict[str, Any]]:
         c = self.controls
-        params = c.params()
+        params = {**self.loaded_params, **c.params()}
         if isinstance(self.scene, Scene):
             params["orientation"] = c.endpoint_mode.value
         return c.planner.value, int(c.seed.value), c.world.value, params

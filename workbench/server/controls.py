@@ -3,8 +3,9 @@
 Labels are part of the interface (users and the browser tests find controls by their visible
 text): sliders `gamma`, `lambda`, `P_goal`, `P_min`, `P_max`, `step`, numbers `iterations`,
 `seed`; buttons `Plan`, `Animate`, `Servo`, `Pick`, `Random scene`, `Save scene`, `Export`,
-`Record`, `Demo`, `Compare A/B` (with dropdowns `planner A`, `planner B`); the upload button
-`Load scene`; the checkbox `show perceived world`. The status line is markdown reading
+`Record`, `Demo`, `Compare A/B` (with dropdowns `planner A`, `planner B`); the upload buttons
+`Load scene` and `Load parameters`; the checkbox `show perceived world`. The status line is
+markdown reading
 `status: <status>`. The `Playback` folder (`Play`, `Pause`, `Step`, `speed`, `loop`,
 `timeline`) belongs to `workbench.server.playback`.
 
@@ -104,6 +105,8 @@ class Controls:
                 name: gui.add_button(name) for name in ACTIONS
             }
             self.upload = gui.add_upload_button("Load scene", mime_type="*/*")
+            # a parameter file, e.g. a sweep's best-params.json (workbench.server.params_upload)
+            self.params_upload = gui.add_upload_button("Load parameters", mime_type="*/*")
         with gui.add_folder("A/B comparison", expand_by_default=False):
             self.planner_a = gui.add_dropdown("planner A", PLANNER_NAMES, initial_value="rrt")
             self.planner_b = gui.add_dropdown("planner B", PLANNER_NAMES, initial_value="irrt")
@@ -126,6 +129,7 @@ class Controls:
         self._busy_widgets: list[Any] = [
             *self.buttons.values(),
             self.upload,
+            self.params_upload,
             self.planner,
             self.world,
             self.endpoint_mode,
