@@ -5,6 +5,7 @@ resumes without rerunning finished runs, an Optuna search resumes from its study
 Point scenes and small budgets keep these fast; the cluster is started once for the module.
 """
 
+import json
 import os
 import signal
 from pathlib import Path
@@ -158,3 +159,16 @@ def test_an_optuna_search_of_20_trials_resumes_from_its_study(cluster, tmp_path)
     settings = {k[0] for k in keys}
     assert len(settings) == 20 and len(keys) == 20
     assert rows_before == 8 and outcome.counts.skipped == 0
+
+
+def test_the_cli_runs_on_an_existing_scheduler_by_address(cluster, serial_table, tmp_path):
+    from workbench.cli import main
+
+    address = cluster.client.scheduler.address
+    argv = ["sweep", "--scenes", str(POINTS), "--seeds", "3", "--scheduler", address]
+    argv += [arg for g in GRID for arg in ("--grid", g)]
+    argv += [arg for k, v in FIXED.items() for arg in ("--param", f"{k}={str(v).lower()}")]
+    assert main([*argv, "--batch", "1", "--out", str(tmp_path)]) == 0
+    doc = json.loads((tmp_path / "results.json").read_text())
+    assert doc["params"]["executor"] == f"Dask cluster at {address}"
+    assert _deterministic(read_rows(tmp_path / "runs.csv")) == serial_table
