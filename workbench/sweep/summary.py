@@ -126,6 +126,9 @@ COLUMNS = [
 
 def _display(summary: Mapping[str, Any]) -> dict[str, Any]:
     shown = dict(summary)
+    for key, value in summary.items():
+        if key.startswith(PARAM_PREFIX) and isinstance(value, float):
+            shown[key] = f"{value:.4g}"  # an Optuna proposal's 16 digits tell nothing
     shown["success_ci"] = f"{summary['success_ci_low']:.1%}-{summary['success_ci_high']:.1%}"
     for key in ("total_time_median", "total_time_p90"):
         value = summary.get(f"{key}_s")
@@ -197,6 +200,8 @@ def write_outputs(
         )
 
     plot = _plot(out, summaries, swept) if plot else None
+    if trials:
+        plot = _history(out, trials, objective) or plot
     if plot is not None:
         paths["plot"] = plot
 
@@ -274,6 +279,38 @@ def _plot(out: Path, summaries: Sequence[Mapping[str, Any]], swept: Sequence[str
     except Exception:  # noqa: BLE001 - a broken plot must not lose the results
         log.exception("sweep plot failed")
         return None
+    return path
+
+
+def _history(out: Path, trials: Sequence[Mapping[str, Any]], objective: str) -> Path | None:
+    """history.png: each Optuna trial's objective, feasible and infeasible apart, with the
+    best feasible value so far."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    done = [t for t in trials if t["value"] is not None]
+    if not done:
+        return None
+    fig = Figure(figsize=(8, 4.5), dpi=110)
+    ax = fig.add_subplot(111)
+    for feasible, style, label in ((True, "o", "success bar met"), (False, "x", "below the bar")):
+        pts = [(t["number"], t["value"]) for t in done if bool(t["feasible"]) is feasible]
+        if pts:
+            ax.plot(*zip(*pts, strict=True), style, ls="none", label=label)
+    best, line = math.inf, []
+    for t in sorted(done, key=lambda t: t["number"]):
+        if t["feasible"]:
+            best = min(best, t["value"])
+        line.append((t["number"], best if math.isfinite(best) else np.nan))
+    ax.step(*zip(*line, strict=True), where="post", label="best so far")
+    ax.set_xlabel("trial")
+    ax.set_ylabel(OBJECTIVES[objective][1])
+    ax.legend()
+    fig.tight_layout()
+    path = out / "history.png"
+    fig.savefig(path)
     return path
 
 
