@@ -10,6 +10,7 @@ with its worker is retried by Dask; a task that cannot be run at all becomes err
 from __future__ import annotations
 
 import sys
+import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -31,6 +32,8 @@ class Counts:
     written: int = 0  # rows appended (ran minus duplicates)
     failed: int = 0  # rows whose run did not succeed (errors included)
     errors: int = 0  # rows of runs that raised
+    run_time_s: float = 0.0  # the written runs' own wall time, summed over workers
+    elapsed_s: float = 0.0  # wall time of the whole call
 
 
 def failed_row(spec: RunSpec, error: str) -> dict[str, Any]:
@@ -107,6 +110,7 @@ def run_specs(
     if batch is None:
         batch = auto_batch(len(todo), executor.worker_count())
     bar = _Bar(counts.total, counts.skipped, label, progress)
+    t0 = time.perf_counter()
     try:
         for index, outcome in executor.as_completed(run_one, todo, batch=batch):
             if isinstance(outcome, TaskFailed):
@@ -119,9 +123,19 @@ def run_specs(
             counts.written += 1
             counts.failed += not row.get("success")
             counts.errors += row.get("status") == ERROR
+            counts.run_time_s += row.get("wall_time_s") or 0.0
             bar.update(row)
             if on_row is not None:
                 on_row(row)
     finally:
         bar.close()
+        counts.elapsed_s = time.perf_counter() - t0
     return counts
+
+
+def overhead_per_run_s(counts: Counts, workers: int) -> float | None:
+    """Worker time not spent in runs, per run: the scheduler's and the client's cost, task
+    transfer, and idle workers at the end (cluster start-up excluded: it precedes the call)."""
+    if counts.written == 0:
+        return None
+    return max(0.0, counts.elapsed_s * workers - counts.run_time_s) / counts.written

@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from workbench.scene.model import PointScene
-from workbench.sweep.engine import Counts, RowCallback, run_specs
+from workbench.sweep.engine import Counts, RowCallback, overhead_per_run_s, run_specs
 from workbench.sweep.executor import Executor
 from workbench.sweep.grid import Axis, settings, validate_setting
 from workbench.sweep.runs import RunSpec, SceneRef
@@ -218,6 +218,16 @@ def sweep(
         "executor": executor.describe(),
         "table": TABLE,
     }
+    workers = executor.worker_count()
+    overhead = overhead_per_run_s(counts, workers)
+    execution = {
+        "workers": workers,
+        "runs_written": counts.written,
+        "runs_skipped": counts.skipped,
+        "elapsed_s": counts.elapsed_s,
+        "run_time_s": counts.run_time_s,
+        "overhead_per_run_ms": None if overhead is None else 1e3 * overhead,
+    }
     rows = table.rows()
     if config.search == "grid":  # this grid's settings (the directory may hold more)
         wanted = {spec.key.setting for spec in specs}
@@ -231,6 +241,7 @@ def sweep(
         objective=config.objective,
         min_success=config.min_success,
         trials=records,
+        execution=execution,
     )
     paths["table"] = table.path
     return SweepOutcome(counts=counts, paths=paths, trials_run=trials_run)

@@ -151,6 +151,7 @@ def write_outputs(
     min_success: float = MIN_SUCCESS,
     trials: Sequence[Mapping[str, Any]] | None = None,
     plot: bool = True,
+    execution: Mapping[str, Any] | None = None,
 ) -> dict[str, Path]:
     """results.json, summary.csv, results.md, the plots and best-params.json from the run
     table's rows; returns the paths written."""
@@ -180,6 +181,8 @@ def write_outputs(
         }
     if trials is not None:
         doc["trials"] = list(trials)
+    if execution is not None:
+        doc["execution"] = dict(execution)
     doc = _finite(json.loads(json.dumps(doc, default=_json_default)))
     paths["json"] = out / "results.json"
     paths["json"].write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
@@ -214,6 +217,7 @@ def write_outputs(
         f"Machine: {m.get('cpu')}, {m.get('cores')} cores; commit `{meta.commit}`; "
         f"executor: {params.get('executor')}.",
         "",
+        *_execution_line(execution),
         f"Objective: minimise the {OBJECTIVES[objective][1]}, subject to a success rate of "
         f"at least {min_success:.0%} (constrained, not penalised). Success intervals are "
         "Wilson 95 % score intervals.",
@@ -234,6 +238,19 @@ def write_outputs(
     paths["md"] = out / "results.md"
     paths["md"].write_text("\n".join(lines), encoding="utf-8")
     return paths
+
+
+def _execution_line(execution: Mapping[str, Any] | None) -> list[str]:
+    if not execution or not execution.get("runs_written"):
+        return []
+    e = execution
+    return [
+        f"This invocation: {e['runs_written']} runs in {e['elapsed_s']:.1f} s on "
+        f"{e['workers']} worker(s) ({e['runs_skipped']} already done); worker time not spent "
+        f"in runs: {e['overhead_per_run_ms']:.1f} ms per run (scheduling, transfer, idle "
+        "workers; measured on a shared machine unless stated).",
+        "",
+    ]
 
 
 def _finite(value: Any) -> Any:
