@@ -273,7 +273,7 @@ def _json_default(value: Any) -> Any:
 
 
 def _plot(out: Path, summaries: Sequence[Mapping[str, Any]], swept: Sequence[str]) -> Path | None:
-    """heatmap.png (two swept parameters: success rate and median time per cell) or
+    """heatmap.png (two swept parameters: success rate, median time and checks per cell) or
     lines.png (one); nothing for other shapes (Optuna's settings are not a grid)."""
     if len(swept) not in (1, 2) or not summaries:
         return None
@@ -284,7 +284,7 @@ def _plot(out: Path, summaries: Sequence[Mapping[str, Any]], swept: Sequence[str
 
     try:
         if len(swept) == 2:
-            fig = Figure(figsize=(11, 4.5), dpi=110)
+            fig = Figure(figsize=(15, 4.5), dpi=110)
             _heatmap(fig, summaries, swept)
             path = out / "heatmap.png"
         else:
@@ -339,18 +339,23 @@ def _heatmap(fig: Any, summaries: Sequence[Mapping[str, Any]], swept: Sequence[s
     xs, ys = _axis_values(summaries, swept[0]), _axis_values(summaries, swept[1])
     success = np.full((len(ys), len(xs)), np.nan)
     time_ms = np.full((len(ys), len(xs)), np.nan)
+    checks = np.full((len(ys), len(xs)), np.nan)
     for s in summaries:
         i, j = ys.index(s[f"param.{swept[1]}"]), xs.index(s[f"param.{swept[0]}"])
         success[i, j] = 100 * s["success_rate"]
         if s["total_time_median_s"] is not None:
             time_ms[i, j] = 1e3 * s["total_time_median_s"]
+        if s["collision_checks_median"] is not None:
+            checks[i, j] = s["collision_checks_median"]
     low = np.nanmin(success) if np.isfinite(success).any() else 0.0
+    # Checks beside time: they do not depend on the machine or its load.
     panels = (
         (success, "success rate (%)", "{:.0f}", "viridis", (min(low, 90.0), 100.0)),
         (time_ms, "plan + smooth median (ms)", "{:.0f}", "magma_r", (None, None)),
+        (checks, "collision checks, median", "{:.0f}", "magma_r", (None, None)),
     )
     for k, (grid, title, fmt, cmap, (vmin, vmax)) in enumerate(panels):
-        ax = fig.add_subplot(1, 2, k + 1)
+        ax = fig.add_subplot(1, 3, k + 1)
         image = ax.imshow(grid, origin="lower", aspect="auto", cmap=cmap, vmin=vmin, vmax=vmax)
         fig.colorbar(image, ax=ax)
         ax.set_xticks(range(len(xs)), [f"{v:g}" if isinstance(v, float) else v for v in xs])
