@@ -217,6 +217,7 @@ def test_an_inline_grid_writes_every_output(tmp_path):
         (["--grid", "gamma=0.2:1:3", "--param", "gamma=0.4"], "gamma"),
         (["--grid", "gamma=0.2:1.0:3", "--trials", "5"], "--trials"),
         (["--grid", "gamma=0.2:1.0", "--search", "optuna"], "--trials"),
+        (["--grid", "gamma=0.5:2.0", "--search", "optuna", "--trials", "3"], "gamma"),
         ([], "--grid"),
     ],
 )

@@ -160,9 +160,12 @@ def sweep(
     """Run the sweep (skipping runs already in the table) and write its outputs."""
     swept = [a.name for a in config.axes]
     specs = grid_specs(config) if config.search == "grid" else []  # validate before writing
-    for axis in config.axes:
-        if axis.continuous:
-            validate_setting(config.planner, {**config.fixed, axis.name: axis.low})
+    for axis in config.axes:  # a range's ends must be valid options (gamma=0.5:2 is not)
+        for end in (axis.low, axis.high) if axis.continuous else ():
+            try:
+                validate_setting(config.planner, {**config.fixed, axis.name: end})
+            except ValueError as exc:
+                raise ValueError(f"--grid {axis.name}: {exc}") from None
     _check_manifest(config)
     table = RunTable(config.out / TABLE, swept)
     counts = Counts()
