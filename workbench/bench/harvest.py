@@ -100,7 +100,8 @@ def run(args: argparse.Namespace) -> int:
     if getattr(args, "param", None):
         raise ValueError("--param is not supported by bench harvest (the methods use defaults)")
     runs = args.runs if args.runs is not None else 100
-    jobs = getattr(args, "workers", None) or getattr(args, "jobs", None) or 2
+    workers = getattr(args, "workers", None)
+    jobs = workers if workers is not None else getattr(args, "jobs", None) or 2
     methods = tuple(getattr(args, "methods", None) or METHODS)
     rows, records = benchmark(runs, args.seed, methods, jobs, getattr(args, "scheduler", None))
     out = BenchmarkOutput(

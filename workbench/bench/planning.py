@@ -227,7 +227,7 @@ def run(args: argparse.Namespace) -> int:
         {"irrt": irrt_kw},
         endpoint=endpoint_kw,
         smoothing=smoothing,
-        workers=getattr(args, "workers", None) or 1,
+        workers=1 if getattr(args, "workers", None) is None else args.workers,
         scheduler=getattr(args, "scheduler", None),
     )
     output = BenchmarkOutput(
