@@ -9,7 +9,7 @@
 `fn` must be a module-level function of the installed package (workers import it by name),
 and its result a function of its argument only: the caller's output then does not depend on
 where a run went. Runs are grouped into tasks of `batch` runs to spread the scheduler's cost
-(about a millisecond per task) over several runs.
+(about a millisecond per task, by Dask's documentation) over several runs.
 
 A worker that dies takes its tasks with it; the scheduler gives them to another worker (Dask
 retries a task up to `distributed.scheduler.allowed-failures` times, then reports
