@@ -5,9 +5,8 @@ text): sliders `gamma`, `lambda`, `P_goal`, `P_min`, `P_max`, `step`, numbers `i
 `seed`; buttons `Plan`, `Animate`, `Servo`, `Pick`, `Random scene`, `Save scene`, `Export`,
 `Record`, `Demo`, `Compare A/B` (with dropdowns `planner A`, `planner B`); the upload buttons
 `Load scene` and `Load parameters`; the checkbox `show perceived world`. The status line is
-markdown reading
-`status: <status>`. The `Playback` folder (`Play`, `Pause`, `Step`, `speed`, `loop`,
-`timeline`) belongs to `workbench.server.playback`.
+markdown reading `status: <status>`. The `Playback` folder (`Play`, `Pause`, `Step`, `speed`,
+`loop`, `timeline`) belongs to `workbench.server.playback`.
 
 `Controls` only builds widgets and reads them back (`params()`); what the buttons do is wired by
 the session (`workbench.server.app`).
