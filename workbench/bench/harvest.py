@@ -2,17 +2,18 @@
 
 `runs` picking trials per method on seeded orchard scenes: trial i is `random_scene(seed + i)`
 with `pick(..., seed=seed + i)`, so every method meets the same scenes and the same sampled
-vision and joint errors. Trials run in `--jobs` processes (each trial is deterministic).
+vision and joint errors. Trials run on the shared executor (`--workers`/`--jobs` processes of
+a Dask LocalCluster, or `--scheduler`); each trial is deterministic.
 """
 
 from __future__ import annotations
 
 import argparse
 from collections import Counter
-from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 from workbench.bench.common import BenchmarkOutput, progress, summarise
+from workbench.sweep.executor import Executor
 
 METHODS = ("rrt", "rrt-star-connect", "informed-rrt-star", "vs-irrt")
 # The paper's Table 2: path cost (rad), time per pick (s), success (%).
@@ -82,16 +83,22 @@ def summarise_method(method: str, records: list[dict[str, Any]]) -> dict[str, An
 
 
 def benchmark(
-    runs: int, seed: int, methods, jobs: int = 2, *, quiet: bool = False, family: str = "orchard"
+    runs: int,
+    seed: int,
+    methods,
+    jobs: int = 2,
+    scheduler: str | None = None,
+    *,
+    quiet: bool = False,
+    family: str = "orchard",
 ) -> tuple[list, dict]:
+    """jobs: worker processes of the executor (`workbench.sweep.executor`; 1: this process),
+    or scheduler: an existing Dask cluster's address."""
     tasks = [(m, seed + i, family) for i in range(runs) for m in methods]
     records: dict[str, list] = {m: [] for m in methods}
-    if jobs > 1:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            trials = pool.map(_trial, tasks)
-            results = list(progress(trials, "harvest", total=len(tasks), quiet=quiet))
-    else:
-        results = [_trial(t) for t in progress(tasks, "harvest", quiet=quiet)]
+    with Executor(workers=None if scheduler else jobs, scheduler=scheduler) as executor:
+        trials = executor.map(_trial, tasks)
+        results = list(progress(trials, "harvest", total=len(tasks), quiet=quiet))
     for r in results:
         records[r["method"]].append(r)
     return [summarise_method(m, records[m]) for m in methods], records
@@ -101,11 +108,13 @@ def run(args: argparse.Namespace) -> int:
     if getattr(args, "param", None):
         raise ValueError("--param is not supported by bench harvest (the methods use defaults)")
     runs = args.runs if args.runs is not None else 100
-    jobs = getattr(args, "jobs", None) or 2
+    workers = getattr(args, "workers", None)
+    jobs = workers if workers is not None else getattr(args, "jobs", None) or 2
     methods = tuple(getattr(args, "methods", None) or METHODS)
     family = getattr(args, "family", None) or "orchard"
     quiet = getattr(args, "quiet", False)
-    rows, records = benchmark(runs, args.seed, methods, jobs, quiet=quiet, family=family)
+    scheduler = getattr(args, "scheduler", None)
+    rows, records = benchmark(runs, args.seed, methods, jobs, scheduler, quiet=quiet, family=family)
     params = {"runs": runs, "seed": args.seed}
     if family != "orchard":
         params["family"] = family
