@@ -159,13 +159,20 @@ def main() -> int:
             print("pick", json.dumps(out["pick"]), flush=True)
 
             if not args.skip_record:
+                from playwright.sync_api import TimeoutError as PageTimeout
+
                 t_rec = page.evaluate("window.__press('Record')")
-                page.wait_for_function(
-                    f"() => window.__log.some(([t, s]) => t > {t_rec} && s.includes('recorded '))",
-                    timeout=WAIT_MS,
-                )
-                log = page.evaluate("window.__log")
-                out["record"] = {"press_to_recorded_s": first_after(log, t_rec, "recorded ")}
+                try:
+                    page.wait_for_function(
+                        f"() => window.__log.some(([t, s]) => t > {t_rec} && "
+                        "s.includes('recorded '))",
+                        timeout=WAIT_MS,
+                    )
+                except PageTimeout:  # keep what was measured; say how long it was given
+                    out["record"] = {"press_to_recorded_s": None, "gave_up_after_s": WAIT_MS / 1e3}
+                else:
+                    log = page.evaluate("window.__log")
+                    out["record"] = {"press_to_recorded_s": first_after(log, t_rec, "recorded ")}
                 print("record", json.dumps(out["record"]), flush=True)
             browser.close()
     finally:
