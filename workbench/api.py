@@ -29,6 +29,7 @@ from workbench.smoothing import (
     smooth_path,
     time_parameterise,
 )
+from workbench.world import DEFAULT_CHECKER, checker_class, coal_recheck
 from workbench.world.arm import DEFAULT_RESOLUTION, ArmWorld
 
 RESULT_FORMAT = "vsirrt-result/1"
@@ -37,7 +38,7 @@ WORLDS = ("true", "perceived")
 ENDPOINT_KEYS = ("orientation", "fov", "shell_ratio", "max_attempts", "endpoint_tries")
 SMOOTHING_KEYS = ("shortcut", "bspline", "max_repairs")
 TIMING_KEYS = ("speed_factor", "acceleration_limit")
-PIPELINE_KEYS = ("resolution", "voxel")
+PIPELINE_KEYS = ("resolution", "voxel", "checker")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -158,7 +159,9 @@ def typed_plan_params(planner: str, raw: Mapping[str, str]) -> dict[str, Any]:
     ):
         fields = field_types(options_type)
         typed.update({k: parse_value(k, v, fields[k]) for k, v in group.items()})
-    typed.update({k: parse_value(k, v, float) for k, v in pipeline_raw.items()})  # metres, rad
+    typed.update(  # metres, rad; the checker by name
+        {k: v if k == "checker" else parse_value(k, v, float) for k, v in pipeline_raw.items()}
+    )
     return typed
 
 
@@ -174,13 +177,16 @@ def make_world(
     resolution: float = DEFAULT_RESOLUTION,
     voxel: float = 0.02,
     rng: np.random.Generator | None = None,
+    checker: str = DEFAULT_CHECKER,
 ) -> ArmWorld:
     """The world the planner checks against: the scene's true geometry, or the octree the
-    eye-in-hand camera builds from one depth image at the start configuration (section 1)."""
+    eye-in-hand camera builds from one depth image at the start configuration (section 1).
+    checker: `kernel` (the certified sphere kernel, default) or `coal` (discretised coal)."""
     if kind not in WORLDS:
         raise ValueError(f"world: {kind!r} is not one of {', '.join(WORLDS)}")
+    world_type = checker_class(checker)
     robot = robot or make_robot(scene)
-    true_world = ArmWorld.from_scene(scene, robot, resolution=resolution)
+    true_world = world_type.from_scene(scene, robot, resolution=resolution)
     if kind == "true":
         return true_world
     from workbench.perceive import perceive_points
@@ -221,12 +227,15 @@ def make_problem(
     endpoint_options: EndpointOptions | None = None,
     resolution: float = DEFAULT_RESOLUTION,
     voxel: float = 0.02,
+    checker: str = DEFAULT_CHECKER,
 ) -> Problem:
     """Build the world (true or perceived) and choose X_end, drawing from `rng`."""
-    if isinstance(world, ArmWorld):
+    if not isinstance(world, str):
         checker, world_kind = world, "custom"
     else:
-        checker = make_world(scene, world, rng=rng, resolution=resolution, voxel=voxel)
+        checker = make_world(
+            scene, world, rng=rng, resolution=resolution, voxel=voxel, checker=checker
+        )
         world_kind = world
     robot = checker.robot
     start = np.asarray(scene.robot.start, dtype=float)
@@ -340,6 +349,8 @@ def solve(
         "smoothing_fell_back": optimised.fell_back,
         "duration_s": optimised.duration_s,
         "max_joint_speed_rad_s": optimised.max_joint_speed,
+        **checker_stats(checker),
+        "coal_recheck_valid": coal_recheck(checker, optimised.smoothed_path),
     }
     return PlanResult(
         status="success",
@@ -358,6 +369,14 @@ def solve(
         world=checker,
         trajectory=optimised.trajectory,
     )
+
+
+def checker_stats(world) -> dict[str, Any]:
+    """Which checker ran (`kernel` or `coal`) and whether its edges are certified."""
+    return {
+        "checker": getattr(world, "checker", "coal"),
+        "certified_edges": bool(getattr(world, "certified", False)),
+    }
 
 
 class _Tries:
@@ -486,6 +505,7 @@ def _failed(
     stats = {
         "endpoint_attempts": endpoint.attempts,
         "collision_checks": problem.world.state_checks,
+        **checker_stats(problem.world),
     }
     if raw is not None:
         stats.update(tries.stats(raw))

@@ -1,13 +1,32 @@
-"""Collision worlds: the arm against scene primitives or a perceived octree (coal), and the
-2-D/3-D point-robot worlds of the paper's Table 1."""
+"""Collision worlds: the arm against scene primitives or a perceived octree (the compiled sphere
+kernel with certified edges, or coal discretised), and the 2-D/3-D point-robot worlds of the
+paper's Table 1."""
 
 from workbench.world.arm import DEFAULT_RESOLUTION, ArmWorld, disabled_link_pairs
+from workbench.world.kernel_world import KernelWorld, coal_recheck
 from workbench.world.shapes import Obstacle, octree_obstacle, scene_obstacles
 
+# `--param checker=...`: the arm world's class by name.
+CHECKERS = {"kernel": KernelWorld, "coal": ArmWorld}
+DEFAULT_CHECKER = "kernel"
+
+
+def checker_class(name: str) -> type:
+    """The world class of checker `name` (`kernel` or `coal`)."""
+    if name not in CHECKERS:
+        raise ValueError(f"checker: {name!r} is not one of {', '.join(CHECKERS)}")
+    return CHECKERS[name]
+
+
 __all__ = [
+    "CHECKERS",
+    "DEFAULT_CHECKER",
     "DEFAULT_RESOLUTION",
     "ArmWorld",
+    "KernelWorld",
     "Obstacle",
+    "checker_class",
+    "coal_recheck",
     "disabled_link_pairs",
     "octree_obstacle",
     "scene_obstacles",

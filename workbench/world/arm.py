@@ -41,6 +41,8 @@ class ArmWorld:
     """
 
     resolution_norm = "max"  # edges are discretised by the largest joint change (smoothing)
+    checker = "coal"
+    certified = False  # edges are checked at discrete states only
 
     def __init__(
         self,

@@ -1,0 +1,402 @@
+"""The arm's sphere model against the world, compiled: forward kinematics of the sphere centres,
+clearances (world and self), and certified edges.
+
+The robot is a revolute chain of 6 joints. Arrays (float64 / int64 only, one specialisation):
+    frames0 (7, 4, 4)  [0] the base's world pose; [j] joint j's placement in joint j-1's frame
+    axes (7, 3)        joint j's unit axis in its own frame ([0] unused)
+    sph (m, 4)         sphere centre in its joint's frame, radius; grouped by link
+    link_i (L, 4)      first sphere, end sphere, joint (0 = base), 1 if checked against the world
+    link_bound (L, 4)  a sphere holding all of the link's spheres (centre in the joint frame, r)
+    self_pairs (P, 2)  link pairs checked against each other (the lower joint first)
+    rho_world (L, 6)   rho[k, j]: a bound on the distance from joint j's axis to the centre of any
+                       sphere of link k (0 for joints not below k)
+    rho_self (P, 6)    the same for the upper link of a pair, joints strictly between the two
+The world is the obstacle records (kernel.geometry) with a uniform grid over them. A state's
+clearances are (L + P,): per link, its smallest sphere-to-obstacle distance minus the world
+margin (capped at `cap`: farther obstacles are not searched); per self pair, the smallest
+sphere-to-sphere distance minus the self margin.
+
+params (24,): margin_world, margin_self, exempt_radius (< 0: none), cap, coarse, min_step,
+exempt q (6), lower (6), upper (6). counts (2,): states checked, edges checked (incremented).
+
+Certified edges: along q(t) = q0 + t (q1 - q0) a point at distance rho_j from joint j's axis
+moves at most sum_j |dq_j| rho_j per unit t (each joint's rotation moves it at most
+|dq_j| rho_j), so a sphere of link k with clearance c at t_a stays free while
+|t - t_a| * sum_j |dq_j| rho[k, j] < c. A segment [t_a, t_b] is free when for every link and
+pair the clearances at its two ends add up to more than that bound over its length; otherwise
+it is halved (breadth first: the bisection order) until certified, a state collides, or the
+segment is shorter than min_step in every joint (then invalid, conservatively).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from workbench.kernel.geometry import point_distance
+
+FREE, COLLISION, UNCERTIFIED = 0, 1, 2
+BIG = 1e9
+MAX_NODES = 256  # states per edge (64 KB of clearances); beyond it the edge is UNCERTIFIED
+
+
+@numba.njit(cache=True)
+def forward(q, frames0, axes, sph, link_i, link_bound, T, centres, bounds) -> None:
+    """World frames of the joints T (7, 3, 4), sphere centres (m, 3), link bound centres (L, 3)."""
+    for r in range(3):
+        for c in range(4):
+            T[0, r, c] = frames0[0, r, c]
+    P = np.empty((3, 4))
+    R = np.empty((3, 3))
+    for j in range(1, 7):
+        # P = T[j-1] @ frames0[j]; then T[j] = P with its rotation times Rot(axis_j, q_j).
+        for r in range(3):
+            for c in range(4):
+                s = 0.0
+                for k in range(3):
+                    s += T[j - 1, r, k] * frames0[j, k, c]
+                if c == 3:
+                    s += T[j - 1, r, 3]
+                P[r, c] = s
+        x, y, z = axes[j, 0], axes[j, 1], axes[j, 2]
+        ca, sa = math.cos(q[j - 1]), math.sin(q[j - 1])
+        v = 1.0 - ca
+        # Rodrigues
+        R[0, 0], R[0, 1], R[0, 2] = ca + x * x * v, x * y * v - z * sa, x * z * v + y * sa
+        R[1, 0], R[1, 1], R[1, 2] = y * x * v + z * sa, ca + y * y * v, y * z * v - x * sa
+        R[2, 0], R[2, 1], R[2, 2] = z * x * v - y * sa, z * y * v + x * sa, ca + z * z * v
+        for r in range(3):
+            for c in range(3):
+                T[j, r, c] = P[r, 0] * R[0, c] + P[r, 1] * R[1, c] + P[r, 2] * R[2, c]
+            T[j, r, 3] = P[r, 3]
+    for k in range(link_i.shape[0]):
+        J = link_i[k, 2]
+        for r in range(3):
+            bounds[k, r] = (
+                T[J, r, 0] * link_bound[k, 0]
+                + T[J, r, 1] * link_bound[k, 1]
+                + T[J, r, 2] * link_bound[k, 2]
+                + T[J, r, 3]
+            )
+        for s in range(link_i[k, 0], link_i[k, 1]):
+            for r in range(3):
+                centres[s, r] = (
+                    T[J, r, 0] * sph[s, 0] + T[J, r, 1] * sph[s, 1] + T[J, r, 2] * sph[s, 2]
+                ) + T[J, r, 3]
+
+
+@numba.njit(cache=True)
+def _visit(obs, o, cx, cy, cz, radius, sph, centres, s0, s1, margin, coarse, w) -> float:
+    """The link's clearance w lowered by obstacle o (a link bound far enough is used as is)."""
+    db = point_distance(obs, o, cx, cy, cz) - radius - margin
+    if db >= w:
+        return w
+    if db > coarse:
+        return db
+    for s in range(s0, s1):
+        d = point_distance(obs, o, centres[s, 0], centres[s, 1], centres[s, 2])
+        d -= sph[s, 3] + margin
+        if d < w:
+            w = d
+    return w
+
+
+@numba.njit(cache=True)
+def _cell_range(c, reach, lo, cell, n) -> tuple[int, int]:
+    a = int(math.floor((c - reach - lo) / cell))
+    b = int(math.floor((c + reach - lo) / cell))
+    return max(a, 0), min(b, n - 1)
+
+
+@numba.njit(cache=True)
+def _link_clearance(
+    k, sph, link_i, link_bound, centres, bounds, obs, grid_f, grid_i, cell_start, cell_items,
+    global_items, stamp, margin, cap, coarse,
+) -> float:  # fmt: skip
+    s0, s1 = link_i[k, 0], link_i[k, 1]
+    cx, cy, cz, radius = bounds[k, 0], bounds[k, 1], bounds[k, 2], link_bound[k, 3]
+    w = cap
+    stamp[-1] += 1
+    mark = stamp[-1]
+    for g in range(global_items.shape[0]):
+        o = global_items[g]
+        w = _visit(obs, o, cx, cy, cz, radius, sph, centres, s0, s1, margin, coarse, w)
+    if cell_items.shape[0] == 0:
+        return w
+    reach = radius + cap + margin
+    nx, ny, nz = grid_i[0], grid_i[1], grid_i[2]
+    x0, x1 = _cell_range(cx, reach, grid_f[0], grid_f[3], nx)
+    y0, y1 = _cell_range(cy, reach, grid_f[1], grid_f[3], ny)
+    z0, z1 = _cell_range(cz, reach, grid_f[2], grid_f[3], nz)
+    for z in range(z0, z1 + 1):
+        for y in range(y0, y1 + 1):
+            for x in range(x0, x1 + 1):
+                c = x + nx * (y + ny * z)
+                for e in range(cell_start[c], cell_start[c + 1]):
+                    o = cell_items[e]
+                    if stamp[o] == mark:
+                        continue
+                    stamp[o] = mark
+                    w = _visit(obs, o, cx, cy, cz, radius, sph, centres, s0, s1, margin, coarse, w)
+                    if w <= 0.0:
+                        return w
+    return w
+
+
+@numba.njit(cache=True)
+def _is_exempt(q, params) -> bool:
+    if params[2] < 0.0:
+        return False
+    for j in range(6):
+        if abs(q[j] - params[6 + j]) > params[2]:
+            return False
+    return True
+
+
+@numba.njit(cache=True)
+def _within_limits(q, params) -> bool:
+    for j in range(6):
+        if q[j] < params[12 + j] or q[j] > params[18 + j]:
+            return False
+    return True
+
+
+@numba.njit(cache=True)
+def state_clearance(
+    q, frames0, axes, sph, link_i, link_bound, self_pairs, obs, grid_f, grid_i, cell_start,
+    cell_items, global_items, stamp, params, exempt, early, clear, T, centres, bounds,
+) -> bool:  # fmt: skip
+    """Fill clear (L + P,) at q; True when some clearance is <= 0 (a collision). exempt: check
+    without margins. early: return at the first collision (clear is then partial)."""
+    forward(q, frames0, axes, sph, link_i, link_bound, T, centres, bounds)
+    mw = 0.0 if exempt else params[0]
+    ms = 0.0 if exempt else params[1]
+    cap, coarse = params[3], params[4]
+    L = link_i.shape[0]
+    hit = False
+    for k in range(L):
+        if link_i[k, 3] == 0:
+            clear[k] = BIG
+            continue
+        w = _link_clearance(
+            k, sph, link_i, link_bound, centres, bounds, obs, grid_f, grid_i, cell_start,
+            cell_items, global_items, stamp, mw, cap, coarse,
+        )  # fmt: skip
+        clear[k] = w
+        if w <= 0.0:
+            hit = True
+            if early:
+                return True
+    for p in range(self_pairs.shape[0]):
+        a, b = self_pairs[p, 0], self_pairs[p, 1]
+        dx = bounds[a, 0] - bounds[b, 0]
+        dy = bounds[a, 1] - bounds[b, 1]
+        dz = bounds[a, 2] - bounds[b, 2]
+        d = math.sqrt(dx * dx + dy * dy + dz * dz) - link_bound[a, 3] - link_bound[b, 3] - ms
+        if d <= coarse:
+            d = BIG
+            for s in range(link_i[a, 0], link_i[a, 1]):
+                for t in range(link_i[b, 0], link_i[b, 1]):
+                    ex = centres[s, 0] - centres[t, 0]
+                    ey = centres[s, 1] - centres[t, 1]
+                    ez = centres[s, 2] - centres[t, 2]
+                    e = math.sqrt(ex * ex + ey * ey + ez * ez) - sph[s, 3] - sph[t, 3] - ms
+                    if e < d:
+                        d = e
+        clear[L + p] = d
+        if d <= 0.0:
+            hit = True
+            if early:
+                return True
+    return hit
+
+
+@numba.njit(cache=True)
+def check_state(
+    q, frames0, axes, sph, link_i, link_bound, self_pairs, obs, grid_f, grid_i, cell_start,
+    cell_items, global_items, stamp, params, counts,
+) -> bool:  # fmt: skip
+    """True when q is within the limits and no sphere is nearer than its margin to anything."""
+    counts[0] += 1
+    if not _within_limits(q, params):
+        return False
+    L, m = link_i.shape[0], sph.shape[0]
+    clear = np.empty(L + self_pairs.shape[0])
+    T, centres, bounds = np.empty((7, 3, 4)), np.empty((m, 3)), np.empty((L, 3))
+    return not state_clearance(
+        q, frames0, axes, sph, link_i, link_bound, self_pairs, obs, grid_f, grid_i, cell_start,
+        cell_items, global_items, stamp, params, _is_exempt(q, params), True, clear, T,
+        centres, bounds,
+    )  # fmt: skip
+
+
+@numba.njit(cache=True)
+def check_edge(
+    q0, q1, frames0, axes, sph, link_i, link_bound, self_pairs, rho_world, rho_self, obs,
+    grid_f, grid_i, cell_start, cell_items, global_items, stamp, params, counts,
+) -> int:  # fmt: skip
+    """FREE when every configuration on q0 -> q1 is certified free, COLLISION when a checked
+    state collides (q1 first, then q0, then midpoints breadth first), else UNCERTIFIED."""
+    counts[1] += 1
+    if not _within_limits(q1, params) or not _within_limits(q0, params):
+        counts[0] += 1
+        return COLLISION  # the joint box is convex: both ends inside keep the edge inside
+    L, P, m = link_i.shape[0], self_pairs.shape[0], sph.shape[0]
+    nc = L + P
+    T, centres, bounds = np.empty((7, 3, 4)), np.empty((m, 3)), np.empty((L, 3))
+    t_of = np.empty(MAX_NODES)
+    clear = np.empty((MAX_NODES, nc))
+    exempt = np.zeros(MAX_NODES, dtype=np.bool_)
+    seg = np.empty((2 * MAX_NODES, 2), dtype=np.int64)
+    dq = q1 - q0
+    span = 0.0
+    for j in range(6):
+        span = max(span, abs(dq[j]))
+    unit = np.zeros(nc)  # bound on the motion per unit t, per link and per pair
+    for k in range(L):
+        for j in range(6):
+            unit[k] += rho_world[k, j] * abs(dq[j])
+    for p in range(P):
+        for j in range(6):
+            unit[L + p] += rho_self[p, j] * abs(dq[j])
+    q = np.empty(6)
+    for node in range(2):
+        t_of[node] = 1.0 - node
+        for j in range(6):
+            q[j] = q0[j] + t_of[node] * dq[j]
+        exempt[node] = _is_exempt(q, params)
+        counts[0] += 1
+        if state_clearance(
+            q, frames0, axes, sph, link_i, link_bound, self_pairs, obs, grid_f, grid_i,
+            cell_start, cell_items, global_items, stamp, params, exempt[node], True,
+            clear[node], T, centres, bounds,
+        ):  # fmt: skip
+            return COLLISION
+    n_nodes = 2
+    seg[0, 0], seg[0, 1] = 1, 0
+    head, tail = 0, 1
+    mw, ms = params[0], params[1]
+    while head < tail:
+        a, b = seg[head, 0], seg[head, 1]
+        head += 1
+        length = t_of[b] - t_of[a]
+        mixed = exempt[a] != exempt[b]  # an exempt end's clearances lack the margins
+        ok = True
+        for i in range(nc):
+            margin = mw if i < L else ms
+            ca = clear[a, i] - (margin if mixed and exempt[a] else 0.0)
+            cb = clear[b, i] - (margin if mixed and exempt[b] else 0.0)
+            if unit[i] * length >= ca + cb:
+                ok = False
+                break
+        if ok:
+            continue
+        if length * span < params[5] or n_nodes == MAX_NODES:
+            return UNCERTIFIED
+        mid = n_nodes
+        n_nodes += 1
+        t_of[mid] = 0.5 * (t_of[a] + t_of[b])
+        for j in range(6):
+            q[j] = q0[j] + t_of[mid] * dq[j]
+        exempt[mid] = _is_exempt(q, params)
+        counts[0] += 1
+        if state_clearance(
+            q, frames0, axes, sph, link_i, link_bound, self_pairs, obs, grid_f, grid_i,
+            cell_start, cell_items, global_items, stamp, params, exempt[mid], True,
+            clear[mid], T, centres, bounds,
+        ):  # fmt: skip
+            return COLLISION
+        seg[tail, 0], seg[tail, 1] = a, mid
+        seg[tail + 1, 0], seg[tail + 1, 1] = mid, b
+        tail += 2
+    return FREE
+
+
+@numba.njit(cache=True)
+def first_invalid_edge(
+    origin, targets, frames0, axes, sph, link_i, link_bound, self_pairs, rho_world, rho_self,
+    obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp, params, counts,
+) -> int:  # fmt: skip
+    """Index of the first target whose edge from origin is not FREE; len(targets) if none."""
+    for i in range(targets.shape[0]):
+        status = check_edge(
+            origin, targets[i], frames0, axes, sph, link_i, link_bound, self_pairs, rho_world,
+            rho_self, obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp, params,
+            counts,
+        )  # fmt: skip
+        if status != FREE:
+            return i
+    return targets.shape[0]
+
+
+@numba.njit(cache=True)
+def path_is_free(
+    path, frames0, axes, sph, link_i, link_bound, self_pairs, rho_world, rho_self, obs,
+    grid_f, grid_i, cell_start, cell_items, global_items, stamp, params, counts,
+) -> bool:  # fmt: skip
+    """Every vertex and every segment of path (n, 6) FREE."""
+    if path.shape[0] == 1:
+        return check_state(
+            path[0], frames0, axes, sph, link_i, link_bound, self_pairs, obs, grid_f, grid_i,
+            cell_start, cell_items, global_items, stamp, params, counts,
+        )  # fmt: skip
+    for i in range(path.shape[0] - 1):
+        status = check_edge(
+            path[i], path[i + 1], frames0, axes, sph, link_i, link_bound, self_pairs, rho_world,
+            rho_self, obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp, params,
+            counts,
+        )  # fmt: skip
+        if status != FREE:
+            return False
+    return True
+
+
+@numba.njit(cache=True)
+def _mark_near(obs, o, cx, cy, cz, radius, sph, centres, s0, s1, delta, near) -> None:
+    if near[o] or point_distance(obs, o, cx, cy, cz) - radius > delta:
+        return
+    for s in range(s0, s1):
+        d = point_distance(obs, o, centres[s, 0], centres[s, 1], centres[s, 2])
+        if d - sph[s, 3] <= delta:
+            near[o] = True
+            return
+
+
+@numba.njit(cache=True)
+def obstacles_near(
+    states, frames0, axes, sph, link_i, link_bound, obs, grid_f, grid_i, cell_start,
+    cell_items, global_items, stamp, delta,
+) -> np.ndarray:  # fmt: skip
+    """(n,) bool: obstacles within `delta` of some sphere at some of the states (s, 6). As the
+    arm's true shapes lie inside the spheres, no other obstacle can touch them there."""
+    L, m = link_i.shape[0], sph.shape[0]
+    T, centres, bounds = np.empty((7, 3, 4)), np.empty((m, 3)), np.empty((L, 3))
+    near = np.zeros(obs.shape[0], dtype=np.bool_)
+    nx, ny, nz = grid_i[0], grid_i[1], grid_i[2]
+    for i in range(states.shape[0]):
+        forward(states[i], frames0, axes, sph, link_i, link_bound, T, centres, bounds)
+        for k in range(L):
+            cx, cy, cz, radius = bounds[k, 0], bounds[k, 1], bounds[k, 2], link_bound[k, 3]
+            s0, s1 = link_i[k, 0], link_i[k, 1]
+            for g in range(global_items.shape[0]):
+                _mark_near(
+                    obs, global_items[g], cx, cy, cz, radius, sph, centres, s0, s1, delta, near
+                )
+            if cell_items.shape[0] == 0:
+                continue
+            reach = radius + delta
+            x0, x1 = _cell_range(cx, reach, grid_f[0], grid_f[3], nx)
+            y0, y1 = _cell_range(cy, reach, grid_f[1], grid_f[3], ny)
+            z0, z1 = _cell_range(cz, reach, grid_f[2], grid_f[3], nz)
+            for z in range(z0, z1 + 1):
+                for y in range(y0, y1 + 1):
+                    for x in range(x0, x1 + 1):
+                        c = x + nx * (y + ny * z)
+                        for e in range(cell_start[c], cell_start[c + 1]):
+                            o = cell_items[e]
+                            _mark_near(
+                                obs, o, cx, cy, cz, radius, sph, centres, s0, s1, delta, near
+                            )
+    return near

@@ -1,0 +1,343 @@
+"""The arm's collision world over the compiled sphere kernel: the same interface as `ArmWorld`,
+with certified edges (an edge reported free is free at every configuration on it, not only at
+checked ones) and a uniform grid over the obstacles, so building and checking grow about
+linearly with the obstacle count.
+
+The sphere model holds the arm's true shapes (scripts/make_spheres.py), so the kernel is
+conservative: a state it calls free coal calls free; it may call a state near an obstacle (within
+the padding) colliding where coal does not. coal stays the exact reference: the coal world is
+built lazily, for diagnostics (`colliding_pairs`) and for `coal_recheck`, which checks a path at
+the old discretised resolution against only the obstacles near the path.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+
+import coal
+import numpy as np
+
+from workbench.kernel import arm as K
+from workbench.kernel.geometry import BOX, CAPSULE, RECORD, SPHERE, bounding_boxes, build_grid
+from workbench.robot.ur3 import UR3, pose_from_xyz_rpy
+from workbench.scene.model import Scene
+from workbench.world.arm import DEFAULT_RESOLUTION, ArmWorld
+from workbench.world.shapes import Obstacle, octree_obstacle, scene_obstacles
+from workbench.world.spheres import sphere_model
+
+GRID_MIN_OBSTACLES = 48  # fewer: every obstacle is visited (cheaper than the grid)
+GRID_CELL = 0.1  # m
+GRID_MAX_CELLS = 2_000_000
+GRID_SPAN = 512  # an obstacle over more cells than this is visited by every query
+CAP_GRID = 0.1  # m: clearances are searched up to this far with the grid (a lower bound)
+CAP_ALL = 10.0  # m: without the grid every obstacle is measured
+COARSE = 0.1  # m: a link whose bounding sphere is this far is not measured sphere by sphere
+MIN_STEP = 1e-3  # rad: an edge segment this short that is still not certified is invalid
+RECHECK_SLACK = 1e-3  # m: obstacles this near the spheres join the coal recheck world
+
+
+def obstacle_records(obstacles: Iterable[Obstacle]) -> tuple[np.ndarray, np.ndarray]:
+    """(n, RECORD) kernel records of coal obstacles, and the index of the obstacle each comes
+    from (an octree gives one box per occupied voxel, as coal's `toBoxes`)."""
+    rows, source = [], []
+    for index, ob in enumerate(obstacles):
+        g, M = ob.geometry, np.asarray(ob.oMobj, dtype=float)
+        R, p = M[:3, :3], M[:3, 3]
+        if isinstance(g, coal.Sphere):
+            rows.append(_record(SPHERE, p, np.zeros(3), g.radius, np.eye(3)))
+        elif isinstance(g, coal.Capsule):
+            half = R[:, 2] * g.halfLength
+            rows.append(_record(CAPSULE, p - half, p + half, g.radius, np.eye(3)))
+        elif isinstance(g, coal.Box):
+            rows.append(_record(BOX, p, np.asarray(g.halfSide), 0.0, R))
+        elif isinstance(g, coal.OcTree):
+            boxes = np.asarray(g.toBoxes()).reshape(-1, 6)
+            for centre, size in zip(boxes[:, :3], boxes[:, 3], strict=True):
+                rows.append(_record(BOX, R @ centre + p, np.full(3, size / 2), 0.0, R))
+                source.append(index)
+            continue
+        else:
+            raise ValueError(f"obstacles: {ob.name}: {type(g).__name__} is not supported")
+        source.append(index)
+    records = np.array(rows, dtype=float).reshape(-1, RECORD)
+    return records, np.array(source, dtype=np.int64)
+
+
+def _record(kind: int, a, b, radius: float, R) -> np.ndarray:
+    row = np.zeros(RECORD)
+    row[0], row[1:4], row[4:7], row[7], row[8:17] = kind, a, b, radius, np.ravel(R)
+    return row
+
+
+class _Grid:
+    """The uniform grid over the obstacle records (workbench.kernel.geometry.build_grid)."""
+
+    def __init__(self, records: np.ndarray) -> None:
+        n = len(records)
+        if n < GRID_MIN_OBSTACLES:
+            self.f = np.array([0.0, 0.0, 0.0, 1.0])
+            self.i = np.ones(3, dtype=np.int64)
+            self.cell_start = np.zeros(2, dtype=np.int64)
+            self.cell_items = np.zeros(0, dtype=np.int64)
+            self.global_items = np.arange(n, dtype=np.int64)
+            self.cap = CAP_ALL
+            return
+        aabb = bounding_boxes(records)
+        lo, hi = aabb[:, :3].min(axis=0), aabb[:, 3:].max(axis=0)
+        extent = np.maximum(hi - lo, 1e-6)
+        cell = max(GRID_CELL, float(np.prod(extent) / GRID_MAX_CELLS) ** (1 / 3))
+        dims = np.maximum(1, np.ceil(extent / cell)).astype(np.int64)
+        self.f = np.array([*lo, cell])
+        self.i = dims
+        self.cell_start, self.cell_items, self.global_items = build_grid(
+            aabb, lo, cell, dims, GRID_SPAN
+        )
+        self.cap = CAP_GRID
+
+
+class KernelWorld:
+    """State and motion validity of the UR3 in a world of obstacles, by the sphere kernel.
+
+    Same constructor and queries as `ArmWorld`. Not thread-safe: `copy()` per thread.
+    """
+
+    resolution_norm = "max"  # the coal recheck's discretisation (and smoothing's sampling)
+    checker = "kernel"
+    certified = True  # an edge reported free is free everywhere on it
+
+    def __init__(
+        self,
+        robot: UR3,
+        obstacles: Iterable[Obstacle] = (),
+        *,
+        resolution: float = DEFAULT_RESOLUTION,
+        self_collision: bool = True,
+        margin: float = 0.0,
+        self_margin: float = 0.0,
+        exempt: np.ndarray | None = None,
+        exempt_radius: float = 0.0,
+        _shared: tuple | None = None,
+    ) -> None:
+        """As `ArmWorld`: margin / self_margin (m) inflate the spheres against the world / each
+        other; states within `exempt_radius` (rad, max norm) of `exempt` are checked without
+        them. resolution (rad) is the coal recheck's and smoothing's, not the kernel's."""
+        if not resolution > 0.0:
+            raise ValueError(f"resolution: must be > 0 rad, got {resolution!r}")
+        if not margin >= 0.0:
+            raise ValueError(f"margin: must be >= 0 m, got {margin!r}")
+        if not self_margin >= 0.0:
+            raise ValueError(f"self_margin: must be >= 0 m, got {self_margin!r}")
+        self.robot = robot
+        self.obstacles = list(obstacles)
+        self.resolution = float(resolution)
+        self.self_collision = self_collision
+        self.margin = float(margin)
+        self.self_margin = float(self_margin)
+        self.exempt = None if exempt is None else np.asarray(exempt, dtype=float).copy()
+        self.exempt_radius = float(exempt_radius)
+        if _shared is None:
+            model = sphere_model(robot, self_collision)
+            records, source = obstacle_records(self.obstacles)
+            _shared = (model, records, source, _Grid(records))
+        self._shared = _shared
+        self.model, self.records, self._source, self._grid = _shared
+        self._stamp = np.zeros(len(self.records) + 1, dtype=np.int64)
+        self._counts = np.zeros(2, dtype=np.int64)
+        self._params = self._pack_params()
+        self._coal: ArmWorld | None = None
+
+    def _pack_params(self) -> np.ndarray:
+        exempt = np.zeros(6) if self.exempt is None else self.exempt
+        radius = -1.0 if self.exempt is None else self.exempt_radius
+        limits = (self.robot.lower, self.robot.upper)
+        head = [self.margin, self.self_margin, radius, self._grid.cap, COARSE, MIN_STEP]
+        return np.concatenate([head, exempt, *limits]).astype(float)
+
+    @classmethod
+    def from_scene(
+        cls,
+        scene: Scene,
+        robot: UR3 | None = None,
+        *,
+        resolution: float = DEFAULT_RESOLUTION,
+        include_target: bool = True,
+        margin: float = 0.0,
+    ) -> KernelWorld:
+        if robot is None:
+            robot = UR3(pose_from_xyz_rpy(scene.robot.base_position, scene.robot.base_rpy))
+        return cls(
+            robot, scene_obstacles(scene, include_target), resolution=resolution, margin=margin
+        )
+
+    def _options(self) -> dict:
+        return dict(
+            resolution=self.resolution,
+            self_collision=self.self_collision,
+            margin=self.margin,
+            self_margin=self.self_margin,
+            exempt=self.exempt,
+            exempt_radius=self.exempt_radius,
+        )
+
+    def with_octree(self, points_world: np.ndarray, voxel: float = 0.02) -> KernelWorld:
+        """The arm against a perceived octree plus the static boxes (as `ArmWorld`)."""
+        static = [o for o in self.obstacles if o.name.startswith("boxes[")]
+        obstacles = [*static, octree_obstacle(points_world, voxel)]
+        return KernelWorld(self.robot.copy(), obstacles, **self._options())
+
+    def copy(self) -> KernelWorld:
+        return KernelWorld(
+            self.robot.copy(), self.obstacles, **self._options(), _shared=self._shared
+        )
+
+    # -- counters -----------------------------------------------------------------------
+    @property
+    def state_checks(self) -> int:
+        return int(self._counts[0])
+
+    @property
+    def motion_checks(self) -> int:
+        return int(self._counts[1])
+
+    def reset_counters(self) -> None:
+        self._counts[:] = 0
+
+    # -- queries ------------------------------------------------------------------------
+    def _robot_args(self, with_rho: bool) -> tuple:
+        m = self.model
+        head = (m.frames0, m.axes, m.sph, m.link_i, m.link_bound, m.self_pairs)
+        return (*head, m.rho_world, m.rho_self) if with_rho else head
+
+    def _world_args(self) -> tuple:
+        g = self._grid
+        return (self.records, g.f, g.i, g.cell_start, g.cell_items, g.global_items, self._stamp)
+
+    def is_state_valid(self, q: np.ndarray) -> bool:
+        """True when q (6,) is within the joint limits and every sphere is clear."""
+        q = np.ascontiguousarray(q, dtype=float)
+        return K.check_state(
+            q, *self._robot_args(False), *self._world_args(), self._params, self._counts
+        )
+
+    def is_motion_valid(self, q0: np.ndarray, q1: np.ndarray) -> bool:
+        """True when the whole straight edge q0 -> q1 is certified free."""
+        q0 = np.ascontiguousarray(q0, dtype=float)
+        q1 = np.ascontiguousarray(q1, dtype=float)
+        status = K.check_edge(
+            q0, q1, *self._robot_args(True), *self._world_args(), self._params, self._counts
+        )
+        return status == K.FREE
+
+    def first_invalid_motion(self, origin: np.ndarray, targets: np.ndarray) -> int:
+        """Index of the first target (k, d) whose straight motion from origin is invalid; k if
+        none (one compiled call for the smoothing's batched shortcut checks)."""
+        origin = np.ascontiguousarray(origin, dtype=float)
+        targets = np.ascontiguousarray(np.reshape(targets, (-1, 6)), dtype=float)
+        return int(
+            K.first_invalid_edge(
+                origin,
+                targets,
+                *self._robot_args(True),
+                *self._world_args(),
+                self._params,
+                self._counts,
+            )
+        )
+
+    def is_path_valid(self, path: np.ndarray) -> bool:
+        """Every vertex and every segment of path (n, d) valid."""
+        path = np.ascontiguousarray(np.reshape(path, (-1, 6)), dtype=float)
+        if len(path) == 0:
+            return True
+        return bool(
+            K.path_is_free(
+                path, *self._robot_args(True), *self._world_args(), self._params, self._counts
+            )
+        )
+
+    def clearances(self, q: np.ndarray) -> tuple[float, float]:
+        """(world, self) clearance at q (m, margins subtracted; world capped at the search
+        radius): the smallest sphere-to-obstacle and sphere-to-sphere distances."""
+        q = np.ascontiguousarray(q, dtype=float)
+        m = self.model
+        L = len(m.link_i)
+        clear = np.empty(L + len(m.self_pairs))
+        T, centres, bounds = np.empty((7, 3, 4)), np.empty((len(m.sph), 3)), np.empty((L, 3))
+        K.state_clearance(
+            q, *self._robot_args(False), *self._world_args(), self._params, False, False,
+            clear, T, centres, bounds,
+        )  # fmt: skip
+        self_part = clear[L:]
+        return float(clear[:L].min()), float(self_part.min()) if len(self_part) else math.inf
+
+    def sphere_centres(self, q: np.ndarray) -> np.ndarray:
+        """(m, 3) world centres of the spheres at q (forward kinematics in the kernel)."""
+        m = self.model
+        L = len(m.link_i)
+        T, centres, bounds = np.empty((7, 3, 4)), np.empty((len(m.sph), 3)), np.empty((L, 3))
+        K.forward(
+            np.ascontiguousarray(q, dtype=float), m.frames0, m.axes, m.sph, m.link_i,
+            m.link_bound, T, centres, bounds,
+        )  # fmt: skip
+        return centres
+
+    def motion_steps(self, q0: np.ndarray, q1: np.ndarray) -> int:
+        """Intervals of the edge at the coal recheck's resolution (as `ArmWorld`)."""
+        return max(1, math.ceil(float(np.max(np.abs(np.asarray(q1) - q0))) / self.resolution))
+
+    # -- coal, the exact reference --------------------------------------------------------
+    @property
+    def coal_world(self) -> ArmWorld:
+        """The coal world of every obstacle, built on first use (diagnostics)."""
+        if self._coal is None:
+            self._coal = ArmWorld(self.robot.copy(), self.obstacles, **self._options())
+        return self._coal
+
+    def colliding_pairs(self, q: np.ndarray) -> list[tuple[str, str]]:
+        return self.coal_world.colliding_pairs(q)
+
+    def colliding_links(self, q: np.ndarray) -> list[tuple[str, str]]:
+        return self.coal_world.colliding_links(q)
+
+    def path_states(self, path: np.ndarray, resolution: float | None = None) -> np.ndarray:
+        """Every state coal's discretised check visits along path (n, 6): each segment's
+        ends and its interior, at most `resolution` rad apart."""
+        resolution = self.resolution if resolution is None else resolution
+        path = np.asarray(path, dtype=float)
+        states = [path[:1]]
+        for a, b in zip(path[:-1], path[1:], strict=True):
+            n = max(1, math.ceil(float(np.max(np.abs(b - a))) / resolution))
+            states.append(a + np.outer(np.arange(1, n + 1) / n, b - a))
+        return np.vstack(states)
+
+    def local_coal_world(self, states: np.ndarray) -> ArmWorld:
+        """A coal world of only the obstacles within reach of the spheres at `states`: at
+        those states it answers exactly as the whole coal world (the true shapes lie inside
+        the spheres), and it is built in time linear in the number of states."""
+        delta = max(self.margin, self.self_margin) + RECHECK_SLACK
+        m = self.model
+        near = K.obstacles_near(
+            np.ascontiguousarray(states, dtype=float), m.frames0, m.axes, m.sph, m.link_i,
+            m.link_bound, *self._world_args(), delta,
+        )  # fmt: skip
+        keep = sorted(set(self._source[near].tolist()))
+        return ArmWorld(self.robot.copy(), [self.obstacles[i] for i in keep], **self._options())
+
+    def coal_recheck(self, path: np.ndarray, resolution: float | None = None) -> bool:
+        """The path checked by coal as the discretised checker would (every state at most
+        `resolution` rad apart, default this world's), against the obstacles near it."""
+        states = self.path_states(path, resolution)
+        world = self.local_coal_world(states)
+        return all(world.is_state_valid(q) for q in states)
+
+
+def coal_recheck(world, path: np.ndarray) -> bool:
+    """`coal_recheck` of either checker: the kernel world's, or a coal world's own discretised
+    check of every segment at its resolution."""
+    if isinstance(world, KernelWorld):
+        return world.coal_recheck(path)
+    path = np.asarray(path, dtype=float)
+    if len(path) == 1:
+        return world.is_state_valid(path[0])
+    return all(world.is_motion_valid(a, b) for a, b in zip(path[:-1], path[1:], strict=True))
