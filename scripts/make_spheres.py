@@ -1,16 +1,17 @@
 """Derive the conservative sphere model of the UR3 (camera and gripper included) from the
 collision primitives of assets/ur3/ur3.urdf, and write assets/ur3/spheres.json.
 
-    .venv/bin/python scripts/make_spheres.py [--pad 0.003] [--box-cell 0.025]
+    .venv/bin/python scripts/make_spheres.py [--pad 0.003] [--box-pad 0.005]
 
 Every collision shape lies inside the union of its spheres, by construction:
 - cylinder (radius a, length h, axis z): n = ceil(h / s_max) spheres on the axis at
   z_i = -h/2 + (i + 1/2) h/n, radius R = sqrt(a^2 + (h/(2n))^2), where s_max is the spacing
   at which R = a + pad. A point of the cylinder (rho <= a, |z| <= h/2) lies in the slab of some
   i with |z - z_i| <= h/(2n), so its distance to that centre is <= sqrt(a^2 + (h/(2n))^2) = R.
-- box (full edges e): split into ceil(e_k / box_cell) equal sub-boxes per axis, each covered by
-  its circumscribed sphere (centre the sub-box centre, radius half its diagonal), which holds
-  every point of the sub-box; the sub-boxes tile the box.
+- box (full edges e): split into n_k equal sub-boxes per axis, each covered by its circumscribed
+  sphere (centre the sub-box centre, radius half its diagonal), which holds every point of the
+  sub-box; the sub-boxes tile the box. n_k grows (the longest sub-box edge first) until a
+  sphere stands at most `box_pad` off the sub-box's widest face (radius - smallest half edge).
 Radii get +1e-7 m so that rounding in the JSON never uncovers a corner.
 
 The padding is how far the union's surface stands off the true surface: points sampled on each
@@ -81,11 +82,14 @@ def cylinder_spheres(shape: dict, pad: float) -> np.ndarray:
     return np.column_stack([centres, np.full(n, radius)])
 
 
-def box_spheres(shape: dict, cell: float) -> np.ndarray:
+def box_spheres(shape: dict, pad: float) -> np.ndarray:
     """(n, 4) spheres covering a box: one per sub-box, its circumscribed sphere."""
     size = np.asarray(shape["size"])
-    counts = np.maximum(1, np.ceil(size / cell - 1e-9)).astype(int)
+    counts = np.ones(3, dtype=int)
     sub = size / counts
+    while 0.5 * float(np.linalg.norm(sub)) - 0.5 * float(sub.min()) > pad:
+        counts[int(np.argmax(sub))] += 1
+        sub = size / counts
     radius = 0.5 * float(np.linalg.norm(sub)) + RADIUS_GUARD
     axes = [-size[k] / 2 + (np.arange(counts[k]) + 0.5) * sub[k] for k in range(3)]
     grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
@@ -124,7 +128,7 @@ def padding(spheres: np.ndarray, shapes: list[dict], rng: np.random.Generator) -
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--pad", type=float, default=0.003, help="cylinders' radial pad (m)")
-    parser.add_argument("--box-cell", type=float, default=0.025, help="box sub-cell edge (m)")
+    parser.add_argument("--box-pad", type=float, default=0.005, help="boxes' face pad (m)")
     parser.add_argument("--out", type=Path, default=OUT)
     args = parser.parse_args()
     rng = np.random.default_rng(0)
@@ -135,7 +139,7 @@ def main() -> None:
             [
                 cylinder_spheres(s, args.pad)
                 if s["type"] == "cylinder"
-                else box_spheres(s, args.box_cell)
+                else box_spheres(s, args.box_pad)
                 for s in shapes
             ]
         )
@@ -151,7 +155,7 @@ def main() -> None:
     document = {
         "format": FORMAT,
         "source": "assets/ur3/ur3.urdf (collision primitives), by scripts/make_spheres.py",
-        "parameters": {"pad_m": args.pad, "box_cell_m": args.box_cell},
+        "parameters": {"pad_m": args.pad, "box_pad_m": args.box_pad},
         "frame": "each link's own frame (URDF link origin); spheres are [x, y, z, radius] in m",
         "links": links,
     }

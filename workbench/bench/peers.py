@@ -37,6 +37,7 @@ DEFAULT_TIME_LIMIT_S = 10.0
 
 COLUMNS = [
     ("planner", "planner", "{}"),
+    ("checker", "checker", "{}"),
     ("mode", "mode", "{}"),
     ("runs", "runs", "{}"),
     ("success_rate", "success", "{:.0%}"),
@@ -77,7 +78,11 @@ def run_ompl(case, planner: str, options) -> dict[str, Any]:
         options=options,
         seed=case.seed,
     )
-    record: dict[str, Any] = {"success": r.success, "status": r.status.value}
+    record: dict[str, Any] = {
+        "success": r.success,
+        "status": r.status.value,
+        "checker": getattr(problem.world, "checker", "coal"),
+    }
     if r.success:
         record.update(
             plan_time_s=r.planning_time_s,
@@ -140,8 +145,10 @@ def benchmark(
     options,
     ours: Sequence[str] = OURS,
     ompl_planners: Sequence[str] | None = None,
+    checker: str = "kernel",
 ) -> tuple[list[dict[str, Any]], dict[str, list[dict[str, Any]]]]:
-    """Rows (ours first, then OMPL's) and the per-run records, keyed by row name."""
+    """Rows (ours first, then OMPL's) and the per-run records, keyed by row name. checker:
+    the validity checker every planner gets (`kernel` or `coal`)."""
     from workbench.bench.common import progress
     from workbench.bench.planning import orchard_problems, run_planner
     from workbench.peers.ompl_adapter import ASYMPTOTICALLY_OPTIMAL, PLANNERS
@@ -149,7 +156,7 @@ def benchmark(
     ompl_planners = tuple(ompl_planners or PLANNERS)
     names = [*ours, *(ompl_name(p) for p in ompl_planners)]
     records: dict[str, list[dict[str, Any]]] = {n: [] for n in names}
-    cases = orchard_problems(runs, seed, endpoint_tries=1)
+    cases = orchard_problems(runs, seed, endpoint_tries=1, checker=checker)
     direct = [direct_motion_valid(c.problem) for c in cases]
     for case in progress(cases, "peers"):
         for row in ours:
@@ -238,8 +245,13 @@ def run(args: argparse.Namespace) -> int:
     from workbench.peers.ompl_adapter import OmplOptions
     from workbench.world.arm import DEFAULT_RESOLUTION
 
-    if getattr(args, "param", None):
-        raise ValueError("--param is not supported by bench peers")
+    from workbench.bench.planning import bench_checker
+
+    pairs = getattr(args, "param", None) or []
+    extra = [p for p in pairs if p.partition("=")[0].strip() != "checker"]
+    if extra:
+        raise ValueError(f"--param {extra[0]!r}: bench peers takes only checker=kernel|coal")
+    checker = bench_checker(pairs)
     runs = args.runs if args.runs is not None else DEFAULT_RUNS
     seed = args.seed if args.seed is not None else 0
     out_dir = args.out or "out/bench-peers"
@@ -260,9 +272,10 @@ def run(args: argparse.Namespace) -> int:
         "goal_bias": options.goal_bias,
         "goal_threshold_rad": options.goal_threshold,
         "resolution_rad": DEFAULT_RESOLUTION,
+        "checker": checker,
         "ours": list(OURS),
     }
-    rows, records, direct = benchmark(runs, seed, options)
+    rows, records, direct = benchmark(runs, seed, options, checker=checker)
     params["direct_motion_valid"] = int(sum(direct))
     best = add_ratios(rows)
     output = BenchmarkOutput("peers", out_dir, params)

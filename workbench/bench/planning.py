@@ -25,6 +25,7 @@ from workbench.endpoint import EndpointOptions
 from workbench.planners import make_options, parse_param_strings
 from workbench.scene import random_scene
 from workbench.smoothing import SmoothingOptions
+from workbench.world import DEFAULT_CHECKER, checker_class
 from workbench.world.arm import ArmWorld
 
 log = logging.getLogger(__name__)
@@ -34,6 +35,7 @@ RECHECK_REFINEMENT = 5  # the independent check's resolution is 5x finer
 
 COLUMNS = [
     ("planner", "planner", "{}"),
+    ("checker", "checker", "{}"),
     ("runs", "runs", "{}"),
     ("success_rate", "success", "{:.0%}"),
     ("plan_time_median_s", "plan median (ms)", "{:.1f}"),
@@ -56,9 +58,12 @@ class Case:
     problem: Problem
 
 
-def orchard_problems(runs: int, seed: int, endpoint_tries: int | None = None) -> list[Case]:
+def orchard_problems(
+    runs: int, seed: int, endpoint_tries: int | None = None, checker: str = DEFAULT_CHECKER
+) -> list[Case]:
     """The benchmark's problems: scene i = random_scene(seed + i), its X_end candidates drawn
-    once (every planner meets the same ones). endpoint_tries: None for the pipeline's default."""
+    once (every planner meets the same ones). endpoint_tries: None for the pipeline's default;
+    checker: the validity checker (`kernel` or `coal`)."""
     options = (
         EndpointOptions()
         if endpoint_tries is None
@@ -67,7 +72,9 @@ def orchard_problems(runs: int, seed: int, endpoint_tries: int | None = None) ->
     cases = []
     for i in range(runs):
         scene = random_scene(seed + i)
-        problem = make_problem(scene, np.random.default_rng(seed + i), endpoint_options=options)
+        problem = make_problem(
+            scene, np.random.default_rng(seed + i), endpoint_options=options, checker=checker
+        )
         cases.append(Case(i, seed + i, problem))
     return cases
 
@@ -108,7 +115,11 @@ def run_planner(
         np.random.default_rng(case.seed),
         seed=case.seed,
     )
-    record: dict[str, Any] = {"success": result.success, "status": result.status}
+    record: dict[str, Any] = {
+        "success": result.success,
+        "status": result.status,
+        "checker": result.stats.get("checker", "coal"),
+    }
     if result.success:
         s = result.stats
         record.update(
@@ -134,6 +145,7 @@ def summarise_runs(planner: str, records: Sequence[dict[str, Any]]) -> dict[str,
 
     return {
         "planner": planner,
+        "checker": "/".join(sorted({r.get("checker", "coal") for r in records})) or None,
         "runs": len(records),
         "success_rate": len(ok) / len(records) if records else None,
         "plan_time_median_s": stat("plan_time_s", "median"),
@@ -167,11 +179,13 @@ def benchmark(
     *,
     endpoint: dict[str, Any] | None = None,
     smoothing: SmoothingOptions | None = None,
+    checker: str = DEFAULT_CHECKER,
 ) -> tuple[list[dict[str, Any]], dict[str, list[dict[str, Any]]]]:
     """Rows (one per planner) and the per-run records. params: planner -> its options;
-    endpoint: `EndpointOptions` for every problem; smoothing: for every planner."""
+    endpoint: `EndpointOptions` for every problem; smoothing: for every planner; checker:
+    the validity checker of every problem."""
     params = params or {}
-    cases = orchard_problems(runs, seed, **(endpoint or {}))
+    cases = orchard_problems(runs, seed, **(endpoint or {}), checker=checker)
     records: dict[str, list[dict[str, Any]]] = {p: [] for p in planners}
     for case in progress(cases, "planning"):
         for planner in planners:
@@ -182,15 +196,23 @@ def benchmark(
 
 def parse_bench_params(pairs: Sequence[str]) -> tuple[dict[str, Any], dict, SmoothingOptions]:
     """`--param key=value`: endpoint options (e.g. `endpoint_tries=1`) apply to every problem,
-    smoothing switches to every planner, planner options to IRRT; anything else is refused."""
+    smoothing switches to every planner, planner options to IRRT, `checker` to every problem
+    (read it with `bench_checker`); anything else is refused."""
     typed = typed_plan_params("irrt", parse_param_strings(list(pairs)))
     planner_kw, endpoint_kw, smoothing_kw, timing_kw, pipeline_kw = split_params(typed)
-    refused = sorted({**timing_kw, **pipeline_kw})
+    refused = sorted({**timing_kw, **{k: v for k, v in pipeline_kw.items() if k != "checker"}})
     if refused:
         raise ValueError(f"--param {', '.join(refused)}: not supported by bench planning")
     make_options("irrt", **planner_kw)  # validate before any work
     EndpointOptions(**endpoint_kw)
     return planner_kw, endpoint_kw, SmoothingOptions(**smoothing_kw)
+
+
+def bench_checker(pairs: Sequence[str]) -> str:
+    """The `checker=...` of `--param` (default: the kernel), validated."""
+    name = parse_param_strings(list(pairs)).get("checker", DEFAULT_CHECKER)
+    checker_class(name)
+    return name
 
 
 def _for_display(row: dict[str, Any]) -> dict[str, Any]:
@@ -207,8 +229,15 @@ def run(args: argparse.Namespace) -> int:
     out_dir = args.out or "out/bench-planning"
     planners = tuple(getattr(args, "planners", None) or PLANNERS)
     irrt_kw, endpoint_kw, smoothing = parse_bench_params(getattr(args, "param", None) or [])
+    checker = bench_checker(getattr(args, "param", None) or [])
     rows, records = benchmark(
-        runs, seed, planners, {"irrt": irrt_kw}, endpoint=endpoint_kw, smoothing=smoothing
+        runs,
+        seed,
+        planners,
+        {"irrt": irrt_kw},
+        endpoint=endpoint_kw,
+        smoothing=smoothing,
+        checker=checker,
     )
     output = BenchmarkOutput(
         "planning",
@@ -217,6 +246,7 @@ def run(args: argparse.Namespace) -> int:
             "runs": runs,
             "seed": seed,
             "planners": planners,
+            "checker": checker,
             "irrt_params": irrt_kw,
             "endpoint_params": endpoint_kw,
             "smoothing_params": dataclasses.asdict(smoothing),

@@ -31,6 +31,7 @@ from workbench.robot.ur3 import CAMERA, TCP, UR3
 from workbench.scene.model import Scene
 from workbench.servo.loop import LoopOptions, ServoResult, ServoStatus, servo
 from workbench.smoothing import SmoothingOptions, TimingOptions
+from workbench.world import DEFAULT_CHECKER, checker_class
 from workbench.world.arm import DEFAULT_RESOLUTION, ArmWorld
 from workbench.world.shapes import scene_obstacles
 
@@ -161,7 +162,8 @@ def pick(
         raise ValueError(f"method: {method!r} is not one of {', '.join(METHODS)}")
     opt = options or PickOptions()
     planner = "irrt" if method == "vs-irrt" else method
-    planner_kw, endpoint_kw, smoothing_kw, timing_kw, _ = split_params(params)
+    planner_kw, endpoint_kw, smoothing_kw, timing_kw, pipeline_kw = split_params(params)
+    world_type = checker_class(pipeline_kw.get("checker", DEFAULT_CHECKER))
     planner_options = planners.make_options(planner, **planner_kw)
     endpoint_options = EndpointOptions(**endpoint_kw)
     smoothing, timing = SmoothingOptions(**smoothing_kw), TimingOptions(**timing_kw)
@@ -194,7 +196,7 @@ def pick(
     if seen.fruit_center is None:
         return trial.failed(PickFailure.FRUIT_LOST, perception=seen, errors=errors)
     estimated = scene.with_target(tuple(seen.fruit_center))
-    world = ArmWorld(
+    world = world_type(
         robot,
         scene_obstacles(estimated),
         resolution=opt.resolution,
@@ -209,7 +211,7 @@ def pick(
     # The approach corridor: X_end is accepted only if the straight camera line from it to
     # the picking pose is free in the planner's world with the target (to be grasped) removed.
     d_bar = float(robot.camera_M_tcp[2, 3])  # the TCP at the fruit centre
-    corridor = ArmWorld.from_scene(
+    corridor = world_type.from_scene(
         estimated, robot.copy(), resolution=opt.resolution, include_target=False, margin=opt.margin
     )
     if opt.world == "perceived":
