@@ -24,7 +24,8 @@ UPRIGHT = np.array([0.0, -np.pi / 2, 0.0, -np.pi / 2, 0.0, 0.0])
 TUBE_Y, TUBE_Z = 0.1198, 0.27  # the upright upper-arm tube's axis: x=0, y=0.1198 (r 0.033)
 
 
-def record(kind, a, b=(0, 0, 0), radius=0.0, R=np.eye(3)):
+def record(kind, a, b=(0, 0, 0), radius=0.0, R=None):
+    R = np.eye(3) if R is None else R
     row = np.zeros((1, RECORD))
     row[0, 0], row[0, 1:4], row[0, 4:7], row[0, 7], row[0, 8:17] = kind, a, b, radius, np.ravel(R)
     return row

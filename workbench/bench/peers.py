@@ -242,10 +242,9 @@ def run(args: argparse.Namespace) -> int:
     if not ompl_available():
         raise ValueError(INSTALL_HINT)
     from workbench.bench.common import BenchmarkOutput, markdown_table
+    from workbench.bench.planning import bench_checker
     from workbench.peers.ompl_adapter import OmplOptions
     from workbench.world.arm import DEFAULT_RESOLUTION
-
-    from workbench.bench.planning import bench_checker
 
     pairs = getattr(args, "param", None) or []
     extra = [p for p in pairs if p.partition("=")[0].strip() != "checker"]
