@@ -1,5 +1,6 @@
 """Cost of a state check and of an edge check (0.2 rad, the IRRT step) on random orchard scenes,
-against the true primitives and against the octree the start camera perceives.
+against the true primitives and against the octree the start camera perceives, for both
+checkers: the sphere kernel (certified edges) and coal (discretised at 0.05 rad).
 
     .venv/bin/python scripts/collision_cost.py --scenes 10
 """
@@ -14,7 +15,7 @@ import numpy as np
 from workbench.api import make_robot
 from workbench.perceive import perceive_points
 from workbench.scene import random_scene
-from workbench.world import ArmWorld
+from workbench.world import ArmWorld, KernelWorld
 
 
 def median_us(fn, items) -> float:
@@ -32,27 +33,36 @@ def main() -> None:
     parser.add_argument("--states", type=int, default=2000)
     args = parser.parse_args()
     rng = np.random.default_rng(0)
-    rows = {"true": ([], []), "octree": ([], [])}
+    names = [f"{c} {w}" for c in ("kernel", "coal") for w in ("true", "octree")]
+    rows = {name: ([], []) for name in names}
+    warm = KernelWorld(make_robot(random_scene(0)), [])  # load the compiled code once
+    warm.is_state_valid(np.zeros(6)), warm.is_motion_valid(np.zeros(6), np.full(6, 0.1))
     for i in range(args.scenes):
         scene = random_scene(i)
         robot = make_robot(scene)
-        true_world = ArmWorld.from_scene(scene, robot)
         points = perceive_points(scene, robot, np.array(scene.robot.start), None)
-        worlds = {"true": true_world, "octree": true_world.with_octree(points, voxel=0.02)}
+        worlds = {}
+        for checker, cls in (("kernel", KernelWorld), ("coal", ArmWorld)):
+            true_world = cls.from_scene(scene, robot)
+            worlds[f"{checker} true"] = true_world
+            worlds[f"{checker} octree"] = true_world.with_octree(points, voxel=0.02)
         qs = rng.uniform(robot.lower, robot.upper, size=(args.states, 6))
+        directions = rng.normal(size=(500, 6))
         for name, world in worlds.items():
-            valid = [q for q in qs if world.is_state_valid(q)][:500]
+            # The same states for both checkers: those coal calls free.
+            exact = worlds["coal " + name.split()[1]]
+            valid = [q for q in qs if exact.is_state_valid(q)][:500]
             fresh = world.copy()  # no remembered states
             rows[name][0].append(median_us(fresh.is_state_valid, valid))
-            edges = []
-            for q in valid:
-                d = rng.normal(size=6)
-                edges.append((q, q + 0.2 * d / np.linalg.norm(d)))
+            edges = [
+                (q, q + 0.2 * d / np.linalg.norm(d))
+                for q, d in zip(valid, directions, strict=False)
+            ]
             fresh = world.copy()
             rows[name][1].append(median_us(fresh.is_motion_valid, edges))
     for name, (state, edge) in rows.items():
         print(
-            f"{name:6s}: state check {np.median(state):6.1f} us, "
+            f"{name:13s}: state check {np.median(state):6.1f} us, "
             f"edge check (0.2 rad) {np.median(edge):6.1f} us  (median over {args.scenes} scenes)"
         )
 

@@ -135,17 +135,17 @@ def main() -> None:
     links = {}
     print(f"{'link':16s} {'spheres':>7s} {'pad max (mm)':>12s} {'pad mean (mm)':>13s}")
     for link, shapes in collision_shapes(URDF_PATH).items():
-        spheres = np.vstack(
-            [
-                cylinder_spheres(s, args.pad)
-                if s["type"] == "cylinder"
-                else box_spheres(s, args.box_pad)
-                for s in shapes
-            ]
-        )
+        parts = [
+            cylinder_spheres(s, args.pad)
+            if s["type"] == "cylinder"
+            else box_spheres(s, args.box_pad)
+            for s in shapes
+        ]
+        spheres = np.vstack(parts)
         pad = padding(spheres, shapes, rng)
         links[link] = {
             "spheres": [[float(v) for v in row] for row in spheres],
+            "parts": [len(p) for p in parts],  # spheres per collision shape, in URDF order
             "padding_max_m": float(pad.max()),
             "padding_mean_m": float(pad.mean()),
         }
@@ -157,6 +157,7 @@ def main() -> None:
         "source": "assets/ur3/ur3.urdf (collision primitives), by scripts/make_spheres.py",
         "parameters": {"pad_m": args.pad, "box_pad_m": args.box_pad},
         "frame": "each link's own frame (URDF link origin); spheres are [x, y, z, radius] in m",
+        "parts": "the spheres of one collision shape follow each other; parts counts them",
         "links": links,
     }
     args.out.write_text(json.dumps(document, indent=1) + "\n", encoding="utf-8")

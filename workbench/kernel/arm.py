@@ -4,20 +4,23 @@ clearances (world and self), and certified edges.
 The robot is a revolute chain of 6 joints. Arrays (float64 / int64 only, one specialisation):
     frames0 (7, 4, 4)  [0] the base's world pose; [j] joint j's placement in joint j-1's frame
     axes (7, 3)        joint j's unit axis in its own frame ([0] unused)
-    sph (m, 4)         sphere centre in its joint's frame, radius; grouped by link
-    link_i (L, 4)      first sphere, end sphere, joint (0 = base), 1 if checked against the world
-    link_bound (L, 4)  a sphere holding all of the link's spheres (centre in the joint frame, r)
-    self_pairs (P, 2)  link pairs checked against each other (the lower joint first)
+    sph (m, 4)         sphere centre in its joint's frame, radius; grouped by part
+    link_i (L, 4)      per part ("link" below: the spheres of one collision shape of a link):
+                       first sphere, end sphere, joint (0 = base), 1 if checked against the world
+    link_bound (L, 4)  a sphere holding all of the part's spheres (centre in the joint frame, r)
+    self_pairs (P, 2)  part pairs checked against each other (the lower joint first)
     rho_world (L, 6)   rho[k, j]: a bound on the distance from joint j's axis to the centre of any
-                       sphere of link k (0 for joints not below k)
+                       sphere of part k (0 for joints not below k)
     rho_self (P, 6)    the same for the upper link of a pair, joints strictly between the two
 The world is the obstacle records (kernel.geometry) with a uniform grid over them. A state's
 clearances are (L + P,): per link, its smallest sphere-to-obstacle distance minus the world
 margin (capped at `cap`: farther obstacles are not searched); per self pair, the smallest
 sphere-to-sphere distance minus the self margin.
 
-params (24,): margin_world, margin_self, exempt_radius (< 0: none), cap, coarse, min_step,
-exempt q (6), lower (6), upper (6). counts (2,): states checked, edges checked (incremented).
+params (25,): margin_world, margin_self, exempt_radius (< 0: none), cap, coarse, min_step,
+exempt q (6), lower (6), upper (6), coarse_self. A part (or part pair) whose bounding spheres
+are farther apart than coarse (coarse_self) takes that distance as its clearance, a lower bound,
+without measuring sphere by sphere. counts (2,): states checked, edges checked (incremented).
 
 Certified edges: along q(t) = q0 + t (q1 - q0) a point at distance rho_j from joint j's axis
 moves at most sum_j |dq_j| rho_j per unit t (each joint's rotation moves it at most
@@ -39,7 +42,7 @@ from workbench.kernel.geometry import point_distance
 
 FREE, COLLISION, UNCERTIFIED = 0, 1, 2
 BIG = 1e9
-MAX_NODES = 256  # states per edge (64 KB of clearances); beyond it the edge is UNCERTIFIED
+MAX_NODES = 1024  # states per edge; beyond it the edge is UNCERTIFIED (invalid)
 
 
 @numba.njit(cache=True)
@@ -87,7 +90,7 @@ def forward(q, frames0, axes, sph, link_i, link_bound, T, centres, bounds) -> No
                 ) + T[J, r, 3]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")  # no reference counting per call
 def _visit(obs, o, cx, cy, cz, radius, sph, centres, s0, s1, margin, coarse, w) -> float:
     """The link's clearance w lowered by obstacle o (a link bound far enough is used as is)."""
     db = point_distance(obs, o, cx, cy, cz) - radius - margin
@@ -103,14 +106,14 @@ def _visit(obs, o, cx, cy, cz, radius, sph, centres, s0, s1, margin, coarse, w) 
     return w
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")  # no reference counting per call
 def _cell_range(c, reach, lo, cell, n) -> tuple[int, int]:
     a = int(math.floor((c - reach - lo) / cell))
     b = int(math.floor((c + reach - lo) / cell))
     return max(a, 0), min(b, n - 1)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")  # no reference counting per call
 def _link_clearance(
     k, sph, link_i, link_bound, centres, bounds, obs, grid_f, grid_i, cell_start, cell_items,
     global_items, stamp, margin, cap, coarse,
@@ -145,7 +148,7 @@ def _link_clearance(
     return w
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")  # no reference counting per call
 def _is_exempt(q, params) -> bool:
     if params[2] < 0.0:
         return False
@@ -155,7 +158,7 @@ def _is_exempt(q, params) -> bool:
     return True
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")  # no reference counting per call
 def _within_limits(q, params) -> bool:
     for j in range(6):
         if q[j] < params[12 + j] or q[j] > params[18 + j]:
@@ -195,7 +198,7 @@ def state_clearance(
         dy = bounds[a, 1] - bounds[b, 1]
         dz = bounds[a, 2] - bounds[b, 2]
         d = math.sqrt(dx * dx + dy * dy + dz * dz) - link_bound[a, 3] - link_bound[b, 3] - ms
-        if d <= coarse:
+        if d <= params[24]:
             d = BIG
             for s in range(link_i[a, 0], link_i[a, 1]):
                 for t in range(link_i[b, 0], link_i[b, 1]):
@@ -235,10 +238,11 @@ def check_state(
 @numba.njit(cache=True)
 def check_edge(
     q0, q1, frames0, axes, sph, link_i, link_bound, self_pairs, rho_world, rho_self, obs,
-    grid_f, grid_i, cell_start, cell_items, global_items, stamp, params, counts,
+    grid_f, grid_i, cell_start, cell_items, global_items, stamp, params, counts, work,
 ) -> int:  # fmt: skip
     """FREE when every configuration on q0 -> q1 is certified free, COLLISION when a checked
-    state collides (q1 first, then q0, then midpoints breadth first), else UNCERTIFIED."""
+    state collides (q1 first, then q0, then midpoints breadth first), else UNCERTIFIED.
+    work (MAX_NODES, L + P): room for the checked states' clearances (allocated once)."""
     counts[1] += 1
     if not _within_limits(q1, params) or not _within_limits(q0, params):
         counts[0] += 1
@@ -247,7 +251,7 @@ def check_edge(
     nc = L + P
     T, centres, bounds = np.empty((7, 3, 4)), np.empty((m, 3)), np.empty((L, 3))
     t_of = np.empty(MAX_NODES)
-    clear = np.empty((MAX_NODES, nc))
+    clear = work
     exempt = np.zeros(MAX_NODES, dtype=np.bool_)
     seg = np.empty((2 * MAX_NODES, 2), dtype=np.int64)
     dq = q1 - q0
@@ -317,14 +321,14 @@ def check_edge(
 @numba.njit(cache=True)
 def first_invalid_edge(
     origin, targets, frames0, axes, sph, link_i, link_bound, self_pairs, rho_world, rho_self,
-    obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp, params, counts,
+    obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp, params, counts, work,
 ) -> int:  # fmt: skip
     """Index of the first target whose edge from origin is not FREE; len(targets) if none."""
     for i in range(targets.shape[0]):
         status = check_edge(
             origin, targets[i], frames0, axes, sph, link_i, link_bound, self_pairs, rho_world,
             rho_self, obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp, params,
-            counts,
+            counts, work,
         )  # fmt: skip
         if status != FREE:
             return i
@@ -334,7 +338,7 @@ def first_invalid_edge(
 @numba.njit(cache=True)
 def path_is_free(
     path, frames0, axes, sph, link_i, link_bound, self_pairs, rho_world, rho_self, obs,
-    grid_f, grid_i, cell_start, cell_items, global_items, stamp, params, counts,
+    grid_f, grid_i, cell_start, cell_items, global_items, stamp, params, counts, work,
 ) -> bool:  # fmt: skip
     """Every vertex and every segment of path (n, 6) FREE."""
     if path.shape[0] == 1:
@@ -346,14 +350,14 @@ def path_is_free(
         status = check_edge(
             path[i], path[i + 1], frames0, axes, sph, link_i, link_bound, self_pairs, rho_world,
             rho_self, obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp, params,
-            counts,
+            counts, work,
         )  # fmt: skip
         if status != FREE:
             return False
     return True
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")  # no reference counting per call
 def _mark_near(obs, o, cx, cy, cz, radius, sph, centres, s0, s1, delta, near) -> None:
     if near[o] or point_distance(obs, o, cx, cy, cz) - radius > delta:
         return

@@ -20,7 +20,7 @@ SPHERE, CAPSULE, BOX = 0, 1, 2
 RECORD = 17
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")  # no reference counting per call
 def point_distance(obs: np.ndarray, i: int, px: float, py: float, pz: float) -> float:
     """Signed distance (m) from the point p to the surface of obstacle i (negative inside)."""
     kind = obs[i, 0]

@@ -32,7 +32,8 @@ GRID_MAX_CELLS = 2_000_000
 GRID_SPAN = 512  # an obstacle over more cells than this is visited by every query
 CAP_GRID = 0.1  # m: clearances are searched up to this far with the grid (a lower bound)
 CAP_ALL = 10.0  # m: without the grid every obstacle is measured
-COARSE = 0.1  # m: a link whose bounding sphere is this far is not measured sphere by sphere
+COARSE = 0.03  # m: a part whose bounding sphere is this far is not measured sphere by sphere
+COARSE_SELF = 0.01  # m: the same for two parts of the arm (their motion bounds are smaller)
 MIN_STEP = 1e-3  # rad: an edge segment this short that is still not certified is invalid
 RECHECK_SLACK = 1e-3  # m: obstacles this near the spheres join the coal recheck world
 
@@ -144,6 +145,7 @@ class KernelWorld:
         self.model, self.records, self._source, self._grid = _shared
         self._stamp = np.zeros(len(self.records) + 1, dtype=np.int64)
         self._counts = np.zeros(2, dtype=np.int64)
+        self._work = np.empty((K.MAX_NODES, len(self.model.link_i) + len(self.model.self_pairs)))
         self._params = self._pack_params()
         self._coal: ArmWorld | None = None
 
@@ -152,7 +154,7 @@ class KernelWorld:
         radius = -1.0 if self.exempt is None else self.exempt_radius
         limits = (self.robot.lower, self.robot.upper)
         head = [self.margin, self.self_margin, radius, self._grid.cap, COARSE, MIN_STEP]
-        return np.concatenate([head, exempt, *limits]).astype(float)
+        return np.concatenate([head, exempt, *limits, [COARSE_SELF]]).astype(float)
 
     @classmethod
     def from_scene(
@@ -225,7 +227,13 @@ class KernelWorld:
         q0 = np.ascontiguousarray(q0, dtype=float)
         q1 = np.ascontiguousarray(q1, dtype=float)
         status = K.check_edge(
-            q0, q1, *self._robot_args(True), *self._world_args(), self._params, self._counts
+            q0,
+            q1,
+            *self._robot_args(True),
+            *self._world_args(),
+            self._params,
+            self._counts,
+            self._work,
         )
         return status == K.FREE
 
@@ -242,6 +250,7 @@ class KernelWorld:
                 *self._world_args(),
                 self._params,
                 self._counts,
+                self._work,
             )
         )
 
@@ -252,7 +261,12 @@ class KernelWorld:
             return True
         return bool(
             K.path_is_free(
-                path, *self._robot_args(True), *self._world_args(), self._params, self._counts
+                path,
+                *self._robot_args(True),
+                *self._world_args(),
+                self._params,
+                self._counts,
+                self._work,
             )
         )
 

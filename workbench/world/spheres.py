@@ -26,12 +26,12 @@ class SphereModel:
     frames0: np.ndarray
     axes: np.ndarray
     sph: np.ndarray
-    link_i: np.ndarray
+    link_i: np.ndarray  # per part (one collision shape's spheres): spheres, joint, world
     link_bound: np.ndarray
     self_pairs: np.ndarray
     rho_world: np.ndarray
     rho_self: np.ndarray
-    link_names: tuple[str, ...]
+    link_names: tuple[str, ...]  # the link of each part
 
     @property
     def max_radius(self) -> float:
@@ -76,15 +76,21 @@ def sphere_model(robot: UR3, self_collision: bool = True) -> SphereModel:
     axes = _joint_axes(model)
     translations = frames0[1:, :3, 3]  # t_j: joint j's origin in joint j-1's frame
 
+    # The kernel's unit is a part: the spheres of one collision shape, with a bounding sphere
+    # of its own (a tighter broad phase than one per link).
     links = _spheres_document()["links"]
     names, joint_of, spheres = [], [], []
     for name, entry in links.items():
         frame = model.frames[model.getFrameId(name)]
         local = np.asarray(entry["spheres"], dtype=float)
         centres = local[:, :3] @ frame.placement.rotation.T + frame.placement.translation
-        names.append(name)
-        joint_of.append(int(frame.parentJoint))
-        spheres.append(np.column_stack([centres, local[:, 3]]))
+        placed = np.column_stack([centres, local[:, 3]])
+        start = 0
+        for count in entry.get("parts", [len(local)]):
+            names.append(name)
+            joint_of.append(int(frame.parentJoint))
+            spheres.append(placed[start : start + count])
+            start += count
     L = len(names)
     link_i = np.zeros((L, 4), dtype=np.int64)
     link_bound = np.zeros((L, 4))
@@ -97,7 +103,7 @@ def sphere_model(robot: UR3, self_collision: bool = True) -> SphereModel:
         link_bound[k, :3] = centre
         link_bound[k, 3] = float(np.max(np.linalg.norm(s[:, :3] - centre, axis=1) + s[:, 3]))
         link_bound[k, 3] += 1e-9
-        reach = float(np.max(np.linalg.norm(s[:, :3], axis=1)))  # from joint J's origin
+        reach = np.linalg.norm(s[:, :3], axis=1)  # from joint J's origin
         for j in range(1, J + 1):
             a = axes[j]
             if j == J:  # the exact distance of each centre from the axis
@@ -109,7 +115,7 @@ def sphere_model(robot: UR3, self_collision: bool = True) -> SphereModel:
             t = translations[j]  # joint j+1's origin in joint j's frame
             off_axis = float(np.linalg.norm(t - (t @ a) * a))
             chain = float(np.sum(np.linalg.norm(translations[j + 1 : J], axis=1)))
-            rho_world[k, j - 1] = off_axis + chain + reach
+            rho_world[k, j - 1] = off_axis + chain + float(reach.max())
 
     pairs = []
     if self_collision:
