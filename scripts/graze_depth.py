@@ -1,8 +1,9 @@
-"""How deep the planning benchmark's "recheck failures" go: for every smoothed path that is
-valid at the planners' 0.05 rad edge resolution but touches something at a finer one, the
-deepest penetration along it (signed distances from coal, every pair, 0.01 rad apart).
+"""How deep the planning benchmark's "recheck failures" go: for every returned smoothed path
+that touches something under coal at 0.01 rad (5x the old 0.05 rad resolution), the deepest
+penetration along it (signed distances from coal, every pair, 0.01 rad apart). With the
+kernel's certified edges (the default checker) there should be none.
 
-    .venv/bin/python scripts/graze_depth.py --planner irrt --runs 100
+    .venv/bin/python scripts/graze_depth.py --planner irrt --runs 100 [--checker coal]
 """
 
 from __future__ import annotations
@@ -49,9 +50,11 @@ def main() -> None:
     parser.add_argument("--planner", default="irrt")
     parser.add_argument("--runs", type=int, default=100)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--checker", default="kernel", choices=("kernel", "coal"))
     args = parser.parse_args()
     depths = []
-    for case in orchard_problems(args.runs, args.seed):
+    solved = 0
+    for case in orchard_problems(args.runs, args.seed, checker=args.checker):
         result = solve(
             case.problem,
             args.planner,
@@ -59,6 +62,7 @@ def main() -> None:
             SmoothingOptions(),
             np.random.default_rng(case.seed),
         )
+        solved += result.success
         if not result.success or independent_recheck(case.problem, result.smoothed_path):
             continue
         fine = ArmWorld.from_scene(case.problem.scene, resolution=FINE_RESOLUTION)
@@ -66,7 +70,10 @@ def main() -> None:
         depths.append(-worst)
         print(f"scene {case.seed}: {1e3 * -worst:.2f} mm deep, {pair[0]} / {pair[1]}")
     deepest = f", deepest {1e3 * max(depths):.2f} mm" if depths else ""
-    print(f"{args.planner}: {len(depths)} of {args.runs} smoothed paths graze{deepest}")
+    print(
+        f"{args.planner} ({args.checker}): {len(depths)} of {solved} returned smoothed paths "
+        f"({args.runs} scenes) touch an obstacle at 0.01 rad{deepest}"
+    )
 
 
 if __name__ == "__main__":

@@ -336,3 +336,14 @@ def test_same_seed_same_plan_with_the_kernel():
     assert a.success and a.stats["checker"] == "kernel" and a.stats["certified_edges"]
     assert np.array_equal(a.path, b.path) and np.array_equal(a.smoothed_path, b.smoothed_path)
     assert a.stats["coal_recheck_valid"]
+
+
+def test_scene_records_match_the_records_of_the_coal_obstacles():
+    from workbench.world.kernel_world import SceneObstacles
+    from workbench.world.shapes import scene_obstacles
+
+    scene = random_scene(7)
+    lazy = SceneObstacles(scene)
+    coal_records, _ = obstacle_records(scene_obstacles(scene))
+    np.testing.assert_allclose(lazy.records(), coal_records, atol=1e-12)
+    assert lazy.names == [o.name for o in scene_obstacles(scene)]

@@ -23,7 +23,13 @@ from workbench.kernel.geometry import BOX, CAPSULE, RECORD, SPHERE, bounding_box
 from workbench.robot.ur3 import UR3, pose_from_xyz_rpy
 from workbench.scene.model import Scene
 from workbench.world.arm import DEFAULT_RESOLUTION, ArmWorld
-from workbench.world.shapes import Obstacle, octree_obstacle, scene_obstacles
+from workbench.world.shapes import (
+    Obstacle,
+    box_obstacle,
+    capsule_obstacle,
+    octree_obstacle,
+    sphere_obstacle,
+)
 from workbench.world.spheres import sphere_model
 
 GRID_MIN_OBSTACLES = 48  # fewer: every obstacle is visited (cheaper than the grid)
@@ -63,6 +69,59 @@ def obstacle_records(obstacles: Iterable[Obstacle]) -> tuple[np.ndarray, np.ndar
         source.append(index)
     records = np.array(rows, dtype=float).reshape(-1, RECORD)
     return records, np.array(source, dtype=np.int64)
+
+
+class SceneObstacles:
+    """The scene's obstacles in `scene_obstacles` order (target, fruits, branches, boxes), each
+    built as coal geometry only when first asked for: a kernel world needs coal only for the
+    few obstacles near a path it rechecks, and building 10 000 coal objects takes seconds."""
+
+    def __init__(self, scene: Scene, include_target: bool = True) -> None:
+        self._items: list[tuple[str, object, object]] = []
+        if include_target:
+            self._items.append(("target", sphere_obstacle, scene.target))
+        for kind, factory, items in (
+            ("fruits", sphere_obstacle, scene.fruits),
+            ("branches", capsule_obstacle, scene.branches),
+            ("boxes", box_obstacle, scene.boxes),
+        ):
+            self._items += [(f"{kind}[{i}]", factory, item) for i, item in enumerate(items)]
+        self._built: dict[int, Obstacle] = {}
+        self.names = [name for name, _, _ in self._items]
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def __getitem__(self, i: int) -> Obstacle:
+        if i not in self._built:
+            name, factory, item = self._items[i]
+            self._built[i] = factory(name, item)
+        return self._built[i]
+
+    def __iter__(self):
+        return (self[i] for i in range(len(self)))
+
+    def records(self) -> np.ndarray:
+        """The kernel records of every obstacle, from the scene's numbers (vectorised)."""
+        kinds = [name.split("[")[0] for name in self.names]
+        rows = np.zeros((len(self._items), RECORD))
+        rows[:, 8:17] = np.eye(3).ravel()
+        balls = [i for i, k in enumerate(kinds) if k in ("target", "fruits")]
+        if balls:
+            rows[balls, 0] = SPHERE
+            rows[balls, 1:4] = [self._items[i][2].center for i in balls]
+            rows[balls, 7] = [self._items[i][2].radius for i in balls]
+        sticks = [i for i, k in enumerate(kinds) if k == "branches"]
+        if sticks:
+            rows[sticks, 0] = CAPSULE
+            rows[sticks, 1:4] = [self._items[i][2].p0 for i in sticks]
+            rows[sticks, 4:7] = [self._items[i][2].p1 for i in sticks]
+            rows[sticks, 7] = [self._items[i][2].radius for i in sticks]
+        for i in (i for i, k in enumerate(kinds) if k == "boxes"):
+            box = self._items[i][2]
+            M = pose_from_xyz_rpy(box.center, box.rpy)
+            rows[i] = _record(BOX, M[:3, 3], 0.5 * np.asarray(box.size), 0.0, M[:3, :3])
+        return rows
 
 
 def _record(kind: int, a, b, radius: float, R) -> np.ndarray:
@@ -130,7 +189,7 @@ class KernelWorld:
         if not self_margin >= 0.0:
             raise ValueError(f"self_margin: must be >= 0 m, got {self_margin!r}")
         self.robot = robot
-        self.obstacles = list(obstacles)
+        self.obstacles = obstacles if isinstance(obstacles, SceneObstacles) else list(obstacles)
         self.resolution = float(resolution)
         self.self_collision = self_collision
         self.margin = float(margin)
@@ -139,7 +198,11 @@ class KernelWorld:
         self.exempt_radius = float(exempt_radius)
         if _shared is None:
             model = sphere_model(robot, self_collision)
-            records, source = obstacle_records(self.obstacles)
+            if isinstance(self.obstacles, SceneObstacles):
+                records = self.obstacles.records()
+                source = np.arange(len(records), dtype=np.int64)
+            else:
+                records, source = obstacle_records(self.obstacles)
             _shared = (model, records, source, _Grid(records))
         self._shared = _shared
         self.model, self.records, self._source, self._grid = _shared
@@ -169,7 +232,7 @@ class KernelWorld:
         if robot is None:
             robot = UR3(pose_from_xyz_rpy(scene.robot.base_position, scene.robot.base_rpy))
         return cls(
-            robot, scene_obstacles(scene, include_target), resolution=resolution, margin=margin
+            robot, SceneObstacles(scene, include_target), resolution=resolution, margin=margin
         )
 
     def _options(self) -> dict:
@@ -184,7 +247,8 @@ class KernelWorld:
 
     def with_octree(self, points_world: np.ndarray, voxel: float = 0.02) -> KernelWorld:
         """The arm against a perceived octree plus the static boxes (as `ArmWorld`)."""
-        static = [o for o in self.obstacles if o.name.startswith("boxes[")]
+        names = getattr(self.obstacles, "names", None) or [o.name for o in self.obstacles]
+        static = [self.obstacles[i] for i, n in enumerate(names) if n.startswith("boxes[")]
         obstacles = [*static, octree_obstacle(points_world, voxel)]
         return KernelWorld(self.robot.copy(), obstacles, **self._options())
 
