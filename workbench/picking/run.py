@@ -251,6 +251,11 @@ def pick(
     planning_time = plan.stats.get("planning_time_s", 0.0) + plan.stats.get("smoothing_time_s", 0.0)
     trial = replace(trial, plan=plan, planning_time=planning_time, perception=seen, errors=errors)
     if not plan.success:
+        if "checker" not in params and world_type is not ArmWorld:
+            # [decision] The kernel's spheres stand up to a few mm off the arm, which with the
+            # pick's clearances can close a narrow approach; by default the whole trial is
+            # then run again with coal (exact, discretised). The plan's stats say which ran.
+            return pick(scene, method, seed, options=options, **params, checker="coal")
         return trial.failed(PickFailure.PLANNING_FAILED)
 
     # 4. Execute the timed path with the true joint angles, judged against the true scene.
