@@ -283,7 +283,7 @@ def plan(
     problem = make_problem(
         scene, rng, world=world, endpoint_options=endpoint_options, **pipeline_kw
     )
-    return solve(
+    result = solve(
         problem,
         planner,
         options,
@@ -295,6 +295,16 @@ def plan(
         callback=callback,
         callback_every=callback_every,
     )
+    if not result.success and isinstance(world, str) and "checker" not in params:
+        # [decision] The kernel is conservative (its spheres stand a few mm off the arm), so
+        # a narrow passage can close; without an explicit checker the run is repeated with
+        # coal, exact and discretised. The stats' `checker` says which one answered.
+        if result.stats.get("checker") == "kernel":
+            return plan(
+                scene, planner, seed, world=world, callback=callback,
+                callback_every=callback_every, **params, checker="coal",
+            )  # fmt: skip
+    return result
 
 
 def solve(
