@@ -27,6 +27,7 @@ from workbench.planners import make_options, parse_param_strings
 from workbench.scene import random_scene
 from workbench.smoothing import SmoothingOptions
 from workbench.sweep.executor import Executor
+from workbench.world import DEFAULT_CHECKER, checker_class
 from workbench.world.arm import ArmWorld
 
 log = logging.getLogger(__name__)
@@ -36,6 +37,7 @@ RECHECK_REFINEMENT = 5  # the independent check's resolution is 5x finer
 
 COLUMNS = [
     ("planner", "planner", "{}"),
+    ("checker", "checker", "{}"),
     ("runs", "runs", "{}"),
     ("success_rate", "success", "{:.0%}"),
     ("plan_time_median_s", "plan median (ms)", "{:.1f}"),
@@ -58,9 +60,12 @@ class Case:
     problem: Problem
 
 
-def orchard_problems(runs: int, seed: int, endpoint_tries: int | None = None) -> list[Case]:
+def orchard_problems(
+    runs: int, seed: int, endpoint_tries: int | None = None, checker: str = DEFAULT_CHECKER
+) -> list[Case]:
     """The benchmark's problems: scene i = random_scene(seed + i), its X_end candidates drawn
-    once (every planner meets the same ones). endpoint_tries: None for the pipeline's default."""
+    once (every planner meets the same ones). endpoint_tries: None for the pipeline's default;
+    checker: the validity checker (`kernel` or `coal`)."""
     options = (
         EndpointOptions()
         if endpoint_tries is None
@@ -69,7 +74,9 @@ def orchard_problems(runs: int, seed: int, endpoint_tries: int | None = None) ->
     cases = []
     for i in range(runs):
         scene = random_scene(seed + i)
-        problem = make_problem(scene, np.random.default_rng(seed + i), endpoint_options=options)
+        problem = make_problem(
+            scene, np.random.default_rng(seed + i), endpoint_options=options, checker=checker
+        )
         cases.append(Case(i, seed + i, problem))
     return cases
 
@@ -110,7 +117,11 @@ def run_planner(
         np.random.default_rng(case.seed),
         seed=case.seed,
     )
-    record: dict[str, Any] = {"success": result.success, "status": result.status}
+    record: dict[str, Any] = {
+        "success": result.success,
+        "status": result.status,
+        "checker": result.stats.get("checker", "coal"),
+    }
     if result.success:
         s = result.stats
         record.update(
@@ -136,6 +147,7 @@ def summarise_runs(planner: str, records: Sequence[dict[str, Any]]) -> dict[str,
 
     return {
         "planner": planner,
+        "checker": "/".join(sorted({r.get("checker", "coal") for r in records})) or None,
         "runs": len(records),
         "success_rate": len(ok) / len(records) if records else None,
         "plan_time_median_s": stat("plan_time_s", "median"),
@@ -169,14 +181,18 @@ def benchmark(
     *,
     endpoint: dict[str, Any] | None = None,
     smoothing: SmoothingOptions | None = None,
+    checker: str = DEFAULT_CHECKER,
     workers: int = 1,
     scheduler: str | None = None,
 ) -> tuple[list[dict[str, Any]], dict[str, list[dict[str, Any]]]]:
     """Rows (one per planner) and the per-run records. params: planner -> its options;
-    endpoint: `EndpointOptions` for every problem; smoothing: for every planner.
-    workers / scheduler: the executor's (`workbench.sweep.executor`; 1 worker: this process)."""
+    endpoint: `EndpointOptions` for every problem; smoothing: for every planner; checker:
+    the validity checker of every problem; workers / scheduler: the executor's
+    (`workbench.sweep.executor`; 1 worker: this process)."""
     params = params or {}
-    tasks = [(i, seed, tuple(planners), params, endpoint or {}, smoothing) for i in range(runs)]
+    tasks = [
+        (i, seed, tuple(planners), params, endpoint or {}, smoothing, checker) for i in range(runs)
+    ]
     records: dict[str, list[dict[str, Any]]] = {p: [] for p in planners}
     with Executor(workers=None if scheduler else workers, scheduler=scheduler) as executor:
         for case_records in progress(executor.map(_case_records, tasks), "planning", total=runs):
@@ -188,23 +204,31 @@ def benchmark(
 def _case_records(task: tuple) -> list[dict[str, Any]]:
     """Case i's records, one per planner: an executor task, so the case is built where it
     runs (the same problem as `orchard_problems(runs, seed)[i]`: it depends on seed + i only)."""
-    index, seed, planners, params, endpoint, smoothing = task
-    (case,) = orchard_problems(1, seed + index, **endpoint)
+    index, seed, planners, params, endpoint, smoothing, checker = task
+    (case,) = orchard_problems(1, seed + index, **endpoint, checker=checker)
     case = dataclasses.replace(case, index=index)
     return [run_planner(case, p, params.get(p, {}), smoothing) for p in planners]
 
 
 def parse_bench_params(pairs: Sequence[str]) -> tuple[dict[str, Any], dict, SmoothingOptions]:
     """`--param key=value`: endpoint options (e.g. `endpoint_tries=1`) apply to every problem,
-    smoothing switches to every planner, planner options to IRRT; anything else is refused."""
+    smoothing switches to every planner, planner options to IRRT, `checker` to every problem
+    (read it with `bench_checker`); anything else is refused."""
     typed = typed_plan_params("irrt", parse_param_strings(list(pairs)))
     planner_kw, endpoint_kw, smoothing_kw, timing_kw, pipeline_kw = split_params(typed)
-    refused = sorted({**timing_kw, **pipeline_kw})
+    refused = sorted({**timing_kw, **{k: v for k, v in pipeline_kw.items() if k != "checker"}})
     if refused:
         raise ValueError(f"--param {', '.join(refused)}: not supported by bench planning")
     make_options("irrt", **planner_kw)  # validate before any work
     EndpointOptions(**endpoint_kw)
     return planner_kw, endpoint_kw, SmoothingOptions(**smoothing_kw)
+
+
+def bench_checker(pairs: Sequence[str]) -> str:
+    """The `checker=...` of `--param` (default: the kernel), validated."""
+    name = parse_param_strings(list(pairs)).get("checker", DEFAULT_CHECKER)
+    checker_class(name)
+    return name
 
 
 def _for_display(row: dict[str, Any]) -> dict[str, Any]:
@@ -222,6 +246,7 @@ def run(args: argparse.Namespace) -> int:
     planners = tuple(getattr(args, "planners", None) or PLANNERS)
     irrt_kw, endpoint_kw, smoothing = parse_bench_params(getattr(args, "param", None) or [])
     started = ompl_log.now()
+    checker = bench_checker(getattr(args, "param", None) or [])
     rows, records = benchmark(
         runs,
         seed,
@@ -229,6 +254,7 @@ def run(args: argparse.Namespace) -> int:
         {"irrt": irrt_kw},
         endpoint=endpoint_kw,
         smoothing=smoothing,
+        checker=checker,
         workers=1 if getattr(args, "workers", None) is None else args.workers,
         scheduler=getattr(args, "scheduler", None),
     )
@@ -239,6 +265,7 @@ def run(args: argparse.Namespace) -> int:
             "runs": runs,
             "seed": seed,
             "planners": planners,
+            "checker": checker,
             "irrt_params": irrt_kw,
             "endpoint_params": endpoint_kw,
             "smoothing_params": dataclasses.asdict(smoothing),
