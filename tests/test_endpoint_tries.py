@@ -53,8 +53,10 @@ def test_every_planner_meets_the_same_candidates(scene):
 
 
 def test_a_later_candidate_is_reached_when_the_first_is_not(scene):
-    alone = plan(scene, "irrt", seed=UNREACHED, endpoint_tries=1)
-    shared = plan(scene, "irrt", seed=UNREACHED, endpoint_tries=3)
+    # The survey that chose this scene used coal; the kernel's padded spheres reach none of
+    # its candidates within the budget, so this behaviour is shown with coal.
+    alone = plan(scene, "irrt", seed=UNREACHED, endpoint_tries=1, checker="coal")
+    shared = plan(scene, "irrt", seed=UNREACHED, endpoint_tries=3, checker="coal")
     assert alone.status == "budget_exhausted"
     assert shared.status == "success"
     assert shared.stats["endpoint_tries"] >= 2

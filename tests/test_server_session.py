@@ -376,8 +376,9 @@ def test_every_option_group_is_validated_before_planning(params, named):
 
 def test_try_straight_motion_first_returns_the_free_straight_motion(tab):
     _client, session = tab
-    # on the demo scene, seed 2's X_end is reachable in a straight line (checked here)
-    out = _planned(session, seed=2, try_direct=True)
+    # on the demo scene, seed 4's X_end is reachable in a straight line (checked here; seed 2's
+    # was under coal, but the kernel's spheres do not certify that motion)
+    out = _planned(session, seed=4, try_direct=True)
     assert out.status == "success"
     assert out.result.world.is_motion_valid(out.start, out.goal)
     np.testing.assert_array_equal(out.path, np.stack([out.start, out.goal]))

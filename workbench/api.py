@@ -25,6 +25,7 @@ from workbench.scene.model import Scene
 from workbench.smoothing import (
     SmoothingOptions,
     TimingOptions,
+    densify_polyline,
     joint_path_cost,
     smooth_path,
     time_parameterise,
@@ -124,11 +125,17 @@ def optimise(
 ) -> OptimisedPath:
     """Greedy shortcut, B-spline densely validated against `world`, then timing (section 3)."""
     smoothed = smooth_path(path, world, resolution=world.resolution, options=smoothing)
-    trajectory = time_parameterise(smoothed.smoothed_path, timing)
+    smoothed_path, fell_back = smoothed.smoothed_path, smoothed.fell_back
+    if getattr(world, "certified", False) and not world.is_path_valid(smoothed_path):
+        # The B-spline's samples are checked as states; a certifying checker also needs the
+        # motions between them. If one is not certified, keep the shortcut (certified edges).
+        smoothed_path = densify_polyline(smoothed.shortcut_path, world.resolution, "max")
+        fell_back = True
+    trajectory = time_parameterise(smoothed_path, timing)
     return OptimisedPath(
         shortcut_path=smoothed.shortcut_path,
-        smoothed_path=smoothed.smoothed_path,
-        fell_back=smoothed.fell_back,
+        smoothed_path=smoothed_path,
+        fell_back=fell_back,
         trajectory=np.column_stack([trajectory.times, trajectory.positions]),
         duration_s=trajectory.duration,
         max_joint_speed=trajectory.max_joint_speed,
@@ -295,15 +302,18 @@ def plan(
         callback=callback,
         callback_every=callback_every,
     )
-    if not result.success and isinstance(world, str) and "checker" not in params:
-        # [decision] The kernel is conservative (its spheres stand a few mm off the arm), so
-        # a narrow passage can close; without an explicit checker the run is repeated with
-        # coal, exact and discretised. The stats' `checker` says which one answered.
-        if result.stats.get("checker") == "kernel":
-            return plan(
-                scene, planner, seed, world=world, callback=callback,
-                callback_every=callback_every, **params, checker="coal",
-            )  # fmt: skip
+    if (
+        result.status == "start_in_collision"
+        and "checker" not in params
+        and result.stats.get("checker") == "kernel"
+    ):
+        # [decision] The kernel's spheres stand a few mm off the arm, so a start that coal
+        # finds free (scenes are generated with coal) can touch under the kernel, and then no
+        # edge can leave it. By default such a run is planned with coal (stats: `checker`).
+        return plan(
+            scene, planner, seed, world=world, callback=callback,
+            callback_every=callback_every, **params, checker="coal",
+        )  # fmt: skip
     return result
 
 
