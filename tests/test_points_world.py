@@ -1,4 +1,4 @@
-"""PointWorld: hand-worked state and edge checks, counting, scene loading."""
+"""PointWorld: hand-worked state and exact edge checks, counting, scene loading."""
 
 from __future__ import annotations
 
@@ -55,28 +55,79 @@ def test_edge_beside_the_disc_is_free():
     assert world().is_motion_valid(np.array([1.0, 8.0]), np.array([9.0, 8.0]))
 
 
-def test_edge_points_respect_resolution_and_ends():
-    w = world()
-    pts = w.edge_points(np.array([0.0, 0.0]), np.array([3.0, 4.0]))  # length 5 -> 50 steps
-    assert pts.shape == (51, 2)
-    np.testing.assert_array_equal(pts[[0, -1]], [[0, 0], [3, 4]])
-    assert np.linalg.norm(np.diff(pts, axis=0), axis=1).max() <= 0.1 + 1e-12
-
-
-def test_counters_count_states_and_edges():
+def test_counters_count_state_and_edge_queries():
     w = world()
     w.is_state_valid(np.array([1.0, 1.0]))
     w.is_motion_valid(np.array([0.0, 0.0]), np.array([3.0, 4.0]))
-    assert (w.state_checks, w.motion_checks) == (52, 1)
+    assert (w.state_checks, w.motion_checks) == (1, 1)
     w.reset_counters()
     assert (w.state_checks, w.motion_checks) == (0, 0)
 
 
-def test_thin_obstacle_between_checks_is_missed_only_above_resolution():
-    # a 0.05-wide box is caught at resolution 0.01 ...
-    kw = dict(box_mins=[[5.0, 0]], box_maxs=[[5.05, 10]])
-    fine = PointWorld([0, 0], [10, 10], resolution=0.01, **kw)
-    assert not fine.is_motion_valid(np.array([0.0, 1.0]), np.array([10.0, 1.0]))
+def test_thin_wall_is_never_crossed_whatever_the_resolution():
+    # a 0.3 mm wall across a 100 mm square (issue 12): sampled at 0.5 mm it was crossed
+    kw = dict(box_mins=[[50.0, 0.0]], box_maxs=[[50.3, 100.0]])
+    coarse = PointWorld([0, 0], [100, 100], resolution=0.5, **kw)
+    assert not coarse.is_motion_valid(np.array([10.2, 37.0]), np.array([90.0, 61.0]))
+
+
+def test_edge_grazing_a_disc_by_a_hair_is_free_and_touching_it_collides():
+    # disc at (5, 5), r = 2: the horizontal line y = 7 touches it at (5, 7) (closed: collides)
+    w = world()
+    assert not w.is_motion_valid(np.array([1.0, 7.0]), np.array([7.0, 7.0]))
+    assert w.is_motion_valid(np.array([1.0, 7.0 + 1e-9]), np.array([7.0, 7.0 + 1e-9]))
+
+
+def test_edge_touching_a_box_corner_collides():
+    # the box [8, 9] x [0, 3]: the diagonal through its corner (8, 3) touches it
+    w = world()
+    assert not w.is_motion_valid(np.array([7.0, 4.0]), np.array([9.0, 2.0]))
+    assert not w.is_motion_valid(np.array([7.0, 4.0]), np.array([8.5, 2.5]))
+    assert w.is_motion_valid(np.array([7.0, 4.0]), np.array([7.9, 3.05]))
+
+
+def test_edge_along_a_box_face_collides():
+    w = world()
+    assert not w.is_motion_valid(np.array([8.0, 5.0]), np.array([8.0, 2.5]))
+
+
+def test_tiny_disc_on_a_long_edge_at_wide_bounds():
+    # bounds +-1e6, a 1 mm-radius disc in the middle of a 2e6-long edge (issue 12: flown through)
+    w = PointWorld([-1e6, -1e6], [1e6, 1e6], disc_centers=[[0.0, 0.0]], disc_radii=[1e-3])
+    assert not w.is_motion_valid(np.array([-1e6, 5e-4]), np.array([912345.678, -5e-4]))
+    assert w.is_motion_valid(np.array([-1e6, 2e-3]), np.array([1e6, 2e-3]))
+
+
+def test_ten_thousand_discs_one_in_the_way():
+    # 10 000 tiny discs off the line y = 50, one of them on it: only that one blocks
+    rng = np.random.default_rng(3)
+    centers = np.column_stack([rng.uniform(0, 100, 10_000), rng.uniform(60, 100, 10_000)])
+    centers[7777] = (42.0, 50.0)
+    w = PointWorld([0, 0], [100, 100], disc_centers=centers, disc_radii=np.full(10_000, 0.01))
+    assert not w.is_motion_valid(np.array([0.1, 50.0]), np.array([100.0, 50.0]))
+    assert w.is_motion_valid(np.array([0.0, 50.02]), np.array([100.0, 50.02]))
+    free = np.delete(centers, 7777, axis=0)
+    w2 = PointWorld([0, 0], [100, 100], disc_centers=free, disc_radii=np.full(9_999, 0.01))
+    assert w2.is_motion_valid(np.array([0.0, 50.0]), np.array([100.0, 50.0]))
+
+
+def test_batched_segments_agree_with_single_edges():
+    rng = np.random.default_rng(5)
+    w = world()
+    a = rng.uniform(-1, 11, (300, 2))
+    b = rng.uniform(-1, 11, (300, 2))
+    batch = w.segments_valid(a, b)
+    single = [w.is_motion_valid(p, q) for p, q in zip(a, b, strict=True)]
+    assert batch.tolist() == single
+    assert 0 < batch.sum() < 300  # both kinds occur
+
+
+def test_point_edge_is_the_state():
+    w = world()
+    x = np.array([5.0, 6.0])
+    assert w.is_motion_valid(x, x) is w.is_state_valid(x) is False
+    y = np.array([1.0, 1.0])
+    assert w.is_motion_valid(y, y) is w.is_state_valid(y) is True
 
 
 def test_3d_balls():

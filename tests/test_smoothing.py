@@ -288,3 +288,16 @@ def test_smooth_path_takes_the_norm_from_the_checker():
 def test_smoothing_norm_option_validates():
     with pytest.raises(ValueError, match="option norm='l1'"):
         SmoothingOptions(norm="l1")
+
+
+def test_bspline_does_not_cut_through_a_wall_thinner_than_its_samples():
+    # a 0.001-thick wall up to y = 60; the control polygon climbs over its top at y = 60.5.
+    # The curve cuts below the apex, through the wall, between samples 0.5 apart: the exact
+    # segment check of the point world sees it and the repair pulls the curve back (issue 12).
+    from exact_geometry import first_hit
+
+    w = PointWorld([0, 0], [100, 100], box_mins=[[50.0, 0.0]], box_maxs=[[50.001, 60.0]])
+    ctrl = np.array([[10, 10], [30, 35], [50.02, 60.5], [70, 35], [90, 10]], float)
+    res = smooth_bspline(ctrl, w, resolution=0.5, max_repairs=8)
+    bounds = [(0.0, 100.0), (0.0, 100.0)]
+    assert first_hit(res.path, bounds, [], [((50.0, 0.0), (50.001, 60.0))]) is None

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from workbench import planners
+from workbench.planners.options import check_seed
 from workbench.scene.model import PointScene
 from workbench.smoothing import SmoothingOptions, euclidean_length, smooth_path
 from workbench.world.points import PointWorld
@@ -23,6 +24,10 @@ RESULT_FORMAT = "vsirrt-result/1"
 # 0.5 % (0.5 mm there).
 STEP_FRACTION = 0.05
 RESOLUTION_FRACTION = 0.005
+# [decision, issue 12] Edge checks are exact; `resolution` is the spacing at which the
+# smoothing samples its B-spline. Below MIN_RESOLUTION_FRACTION of the smallest side it would
+# ask for millions of samples per path (a hang), so it is refused.
+MIN_RESOLUTION_FRACTION = 1e-4
 
 
 def point_defaults(scene: PointScene) -> dict[str, float]:
@@ -82,8 +87,17 @@ def plan_points(
     params: planner options (`step` defaults to 5 % of the smallest side), smoothing switches
     (`shortcut`, `bspline`, `max_repairs`) and `resolution` (edge check spacing, file units).
     """
+    check_seed(seed)
     params = {**point_defaults(scene), **params}
-    resolution = float(params.pop("resolution"))
+    resolution = params.pop("resolution")
+    side = min(hi - lo for lo, hi in scene.bounds)
+    smallest = MIN_RESOLUTION_FRACTION * side
+    if not (isinstance(resolution, int | float) and smallest <= resolution < float("inf")):
+        raise ValueError(
+            f"option resolution={resolution!r} is out of range: allowed [{smallest:g}, inf) "
+            f"({MIN_RESOLUTION_FRACTION:g} of the smallest side, {side:g} {scene.units})"
+        )
+    resolution = float(resolution)
     smoothing_kw = {k: params.pop(k) for k in ("shortcut", "bspline", "max_repairs") if k in params}
     options = planners.make_options(planner, **params)
     smoothing = SmoothingOptions(**smoothing_kw)
@@ -99,7 +113,7 @@ def plan_points(
         "iterations": raw.stats.iterations,
         "samples": raw.stats.samples,
         "tree_nodes": raw.stats.tree_nodes,
-        "collision_checks": world.state_checks,
+        "collision_checks": world.state_checks + world.motion_checks,
         "collided_samples": raw.stats.colliding_samples,
         "density_rejected": raw.stats.density_rejected,
         "units": scene.units,

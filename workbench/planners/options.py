@@ -8,6 +8,7 @@ in Python (a keyword) and accepted as `lambda` by `make_planner` and `options_fr
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 from typing import Any
 
@@ -45,6 +46,13 @@ def _count(name: str, value: int | None, *, optional: bool) -> None:
         isinstance(value, int) and not isinstance(value, bool) and value >= 1,
         "integers >= 1" + (" or None" if optional else ""),
     )
+
+
+def check_seed(seed: Any) -> int:
+    """A seed for `numpy.random.default_rng`: an integer >= 0 (raises ValueError naming it)."""
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
+        raise ValueError(f"seed: must be an integer >= 0, got {seed!r}")
+    return int(seed)
 
 
 @dataclass(frozen=True, kw_only=True)

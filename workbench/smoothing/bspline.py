@@ -4,6 +4,7 @@ algorithm.md 3.2)."""
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -132,6 +133,37 @@ def _offending_spans(curve: BSpline, t: np.ndarray, bad_segments: np.ndarray) ->
     return spans
 
 
+def _bad_segments_sampled(
+    pts: np.ndarray, checker: ValidityChecker, known: dict[bytes, bool], *, stop_at_first: bool
+) -> list[int]:
+    """Segments (i, i+1) touching a colliding sample; samples checked as states, each once."""
+    bad_points = []
+    for i in range(pts.shape[0]):
+        key = pts[i].tobytes()
+        ok = known.get(key)
+        if ok is None:
+            ok = known[key] = bool(checker.is_state_valid(pts[i]))
+        if not ok:
+            bad_points.append(i)
+            if stop_at_first:
+                break  # falling back: one collision is enough
+    last = pts.shape[0] - 2
+    return sorted({j for i in bad_points for j in (i - 1, i) if 0 <= j <= last})
+
+
+def _bad_segments_exact(
+    pts: np.ndarray, segments_valid: Callable[[np.ndarray, np.ndarray], np.ndarray], known
+) -> list[int]:
+    """Segments (i, i+1) that collide, each decided by the checker's exact batched test once."""
+    keys = [pts[i].tobytes() + pts[i + 1].tobytes() for i in range(pts.shape[0] - 1)]
+    todo = [i for i, key in enumerate(keys) if key not in known]
+    if todo:
+        idx = np.asarray(todo)
+        for i, ok in zip(todo, segments_valid(pts[idx], pts[idx + 1]), strict=True):
+            known[keys[i]] = bool(ok)
+    return [i for i, key in enumerate(keys) if not known[key]]
+
+
 def smooth_bspline(
     control: np.ndarray,
     checker: ValidityChecker,
@@ -170,28 +202,23 @@ def smooth_bspline(
         )
     ctrl = control.copy()
     u_ctrl = chord_parameters(ctrl)
-    known: dict[bytes, bool] = {}  # validity of every sample checked so far
+    known: dict[bytes, bool] = {}  # validity of every sample (or segment) checked so far
+    # A checker that decides segments exactly (the point worlds) checks every sample
+    # segment itself: samples `resolution` apart could step over an obstacle thinner than that.
+    exact_segments = getattr(checker, "segments_valid", None)
     for repair in range(max_repairs + 1):
         curve = _curve(ctrl, u_ctrl, 3)
         t, pts = dense_samples(curve, resolution, norm)
-        bad_points = []
-        for i in range(pts.shape[0]):
-            key = pts[i].tobytes()
-            ok = known.get(key)
-            if ok is None:
-                ok = known[key] = bool(checker.is_state_valid(pts[i]))
-            if not ok:
-                bad_points.append(i)
-                if repair == max_repairs:
-                    break  # falling back: one collision is enough
-        if not bad_points:
+        if exact_segments is not None:
+            bad = _bad_segments_exact(pts, exact_segments, known)
+        else:
+            bad = _bad_segments_sampled(pts, checker, known, stop_at_first=repair == max_repairs)
+        if not bad:
             return BSplineResult(
                 path=pts, control=ctrl, fell_back=False, repairs=repair, state_checks=len(known)
             )
         if repair == max_repairs:
             break
-        last = pts.shape[0] - 2  # segments (i, i+1) touching a colliding sample
-        bad = sorted({j for i in bad_points for j in (i - 1, i) if 0 <= j <= last})
         k = curve.k
         refine: set[int] = set()  # polygon segments (j, j+1) to split
         for s in _offending_spans(curve, t, np.asarray(bad)):
