@@ -20,6 +20,7 @@ import numpy as np
 
 from workbench import planners
 from workbench.endpoint import Endpoint, EndpointOptions, EndpointSequence, endpoint_sequence
+from workbench.planners.options import check_seed
 from workbench.robot.ur3 import UR3, pose_from_xyz_rpy
 from workbench.scene.model import Scene
 from workbench.smoothing import (
@@ -38,6 +39,10 @@ ENDPOINT_KEYS = ("orientation", "fov", "shell_ratio", "max_attempts", "endpoint_
 SMOOTHING_KEYS = ("shortcut", "bspline", "max_repairs")
 TIMING_KEYS = ("speed_factor", "acceleration_limit")
 PIPELINE_KEYS = ("resolution", "voxel")
+# [decision, issue 12] Ranges of the pipeline options, so that no value asks for an unbounded
+# amount of work: `resolution` (rad between edge checks; 1e-3 rad is 50x finer than the
+# default and keeps a 0.2 rad edge at 200 checks) and `voxel` (m, octree leaf edge).
+PIPELINE_RANGES = {"resolution": (1e-3, 1.0, "rad"), "voxel": (2e-3, 0.5, "m")}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -162,6 +167,17 @@ def typed_plan_params(planner: str, raw: Mapping[str, str]) -> dict[str, Any]:
     return typed
 
 
+def check_pipeline_params(params: Mapping[str, Any]) -> None:
+    """Each pipeline option (`resolution`, `voxel`) a number in its PIPELINE_RANGES range."""
+    for key, value in params.items():
+        lo, hi, unit = PIPELINE_RANGES[key]
+        ok = isinstance(value, int | float) and not isinstance(value, bool) and lo <= value <= hi
+        if not ok:
+            raise ValueError(
+                f"option {key}={value!r} is out of range: allowed [{lo:g}, {hi:g}] {unit}"
+            )
+
+
 def make_robot(scene: Scene) -> UR3:
     return UR3(pose_from_xyz_rpy(scene.robot.base_position, scene.robot.base_rpy))
 
@@ -266,7 +282,9 @@ def plan(
     the option. One seed drives the endpoint, the planner and the perception noise.
     """
     planner_kw, endpoint_kw, smoothing_kw, timing_kw, pipeline_kw = split_params(params)
+    check_seed(seed)
     options = planners.make_options(planner, **planner_kw)  # validate before any work
+    check_pipeline_params(pipeline_kw)
     endpoint_options = EndpointOptions(**endpoint_kw)
     smoothing = SmoothingOptions(**smoothing_kw)
     timing = TimingOptions(**timing_kw)
@@ -274,7 +292,7 @@ def plan(
     problem = make_problem(
         scene, rng, world=world, endpoint_options=endpoint_options, **pipeline_kw
     )
-    return solve(
+    result = solve(
         problem,
         planner,
         options,
@@ -286,6 +304,23 @@ def plan(
         callback=callback,
         callback_every=callback_every,
     )
+    if problem.world_kind == "perceived":
+        result.stats.update(true_world_stats(scene, result))
+    return result
+
+
+def true_world_stats(scene: Scene, result: PlanResult) -> dict[str, Any]:
+    """`true_world_valid` / `true_world_contact` of a plan made in the perceived world: its
+    smoothed path (what the arm executes) checked against the true scene (workbench.true_world).
+    Without a path (the plan failed) both are null."""
+    if not result.success or result.world is None:
+        return {"true_world_valid": None, "true_world_contact": None}
+    from workbench.true_world import check_true_world
+
+    check = check_true_world(
+        scene, result.world.robot, result.smoothed_path, resolution=result.world.resolution
+    )
+    return check.stats()
 
 
 def solve(
@@ -322,6 +357,8 @@ def solve(
     checker.reset_counters()
     tries = _Tries(problem, options, callback)
     raw, endpoint = tries.run(planner, rng, callback_every)
+    if raw is None:  # the time limit was spent before the first try could start
+        return _failed(planners.Status.TIMEOUT.value, endpoint=problem.endpoint, **failed)
     planning_checks = checker.state_checks
     if not raw.success:
         return _failed(raw.status.value, endpoint=endpoint, raw=raw, tries=tries, **failed)

@@ -57,6 +57,8 @@ def run(args: argparse.Namespace) -> int:
         from workbench.api import plan
 
         result = plan(scene, planner=args.planner, seed=args.seed, world=args.world, **params)
+    if result.stats.get("true_world_valid") is False:
+        print(true_world_warning(result.stats["true_world_contact"]), file=sys.stderr)
     if args.json == "-":
         sys.stdout.write(result.to_json_text())
     else:
@@ -67,6 +69,15 @@ def run(args: argparse.Namespace) -> int:
             write_text_atomic(args.json, result.to_json_text())
             print(f"result written to {args.json}")
     return 0 if result.success else 1
+
+
+def true_world_warning(contact: dict) -> str:
+    """One line: where the path planned in the perceived world touches the true scene."""
+    return (
+        f"warning: the path planned in the perceived world collides with the true scene: "
+        f"{contact['link']} touches {contact['obstacle']} at t = {contact['t']:.3f} "
+        "(fraction of the path; the status is the planner's)"
+    )
 
 
 def summary(name: str, result) -> str:
@@ -89,6 +100,11 @@ def summary(name: str, result) -> str:
             f"{len(result.shortcut_path)} after shortcut -> {cost:.3f} {unit} smoothed"
             + (" (B-spline fell back to the shortcut)" if s.get("smoothing_fell_back") else ""),
         ]
+    if s.get("true_world_valid") is not None:
+        lines.append(
+            "  true scene: the path is "
+            + ("valid" if s["true_world_valid"] else "NOT valid (see the warning)")
+        )
     tries = s.get("endpoint_tries", 1)
     if result.success and tries > 1:
         lines.append(f"  X_end: candidate {tries} (the earlier ones exhausted their budget share)")
