@@ -383,3 +383,35 @@ def test_try_straight_motion_first_returns_the_free_straight_motion(tab):
     np.testing.assert_array_equal(out.path, np.stack([out.start, out.goal]))
     assert out.stats["samples"] == 0
     session.controls.try_direct.value = False
+
+
+def test_save_scene_with_a_300_character_name_writes_a_short_file_name(tab, app):
+    # issue 12: the name became the file name and raised OSError (name too long), unseen
+    from dataclasses import replace
+
+    client, session = tab
+    long_name = "orchard " * 37 + "end"  # 299 characters
+    session.set_scene(replace(session.scene, name=long_name))
+    assert session.jobs.wait_idle(WAIT_S)
+    client.click(session.controls.buttons["Save scene"])
+    assert wait_until(lambda: session.exported)
+    (path,) = session.exported
+    assert len(path.name) <= 105 and path.name.endswith(".json")
+    assert load_scene(path).name == long_name
+
+
+def test_save_scene_onto_a_fifo_shows_the_error_and_keeps_the_fifo(tab, app):
+    import os
+    import stat
+    from dataclasses import replace
+
+    client, session = tab
+    session.set_scene(replace(session.scene, name="fifo-target"))
+    assert session.jobs.wait_idle(WAIT_S)
+    fifo = app.out_dir / "fifo-target.json"
+    os.mkfifo(fifo)
+    session.exported = []
+    client.click(session.controls.buttons["Save scene"])
+    assert wait_until(lambda: "could not save" in session.controls.message.content)
+    assert "FIFO" in session.controls.message.content
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode) and session.exported == []

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import csv
 import importlib
+import io
 import json
 import logging
 import math
@@ -27,6 +28,8 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 import numpy as np
+
+from workbench.fileio import check_output_dir, write_bytes, write_text
 
 log = logging.getLogger(__name__)
 T = TypeVar("T")
@@ -259,24 +262,25 @@ class BenchmarkOutput:
     ) -> dict[str, Path]:
         """Write results.json (plus `extra` top-level keys), results.csv, results.md and one
         `<name>.png` per plot; returns the paths written."""
-        self.out_dir.mkdir(parents=True, exist_ok=True)
+        check_output_dir(self.out_dir, "--out")
         paths: dict[str, Path] = {}
         doc = self.document(rows)
         if extra:
             doc.update(_jsonable(dict(extra)))
         p = self.out_dir / "results.json"
-        p.write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+        write_text(p, json.dumps(doc, indent=2) + "\n", "--out")
         paths["json"] = p
 
         keys: list[str] = []
         for r in rows:
             keys.extend(k for k in r if k not in keys)
         p = self.out_dir / "results.csv"
-        with p.open("w", newline="", encoding="utf-8") as fh:
-            w = csv.DictWriter(fh, fieldnames=keys)
-            w.writeheader()
-            for r in doc["rows"]:
-                w.writerow({k: _csv_cell(r.get(k)) for k in keys})
+        buffer = io.StringIO(newline="")
+        w = csv.DictWriter(buffer, fieldnames=keys)
+        w.writeheader()
+        for r in doc["rows"]:
+            w.writerow({k: _csv_cell(r.get(k)) for k in keys})
+        write_text(p, buffer.getvalue(), "--out")
         paths["csv"] = p
 
         cols = list(columns) if columns else [(k, k, "{}") for k in keys]
@@ -290,7 +294,7 @@ class BenchmarkOutput:
         if notes:
             md += [notes.rstrip(), ""]
         p = self.out_dir / "results.md"
-        p.write_text("\n".join(md), encoding="utf-8")
+        write_text(p, "\n".join(md), "--out")
         paths["md"] = p
 
         if plots:
@@ -305,7 +309,7 @@ class BenchmarkOutput:
                     fn(fig)
                     fig.tight_layout()
                     p = self.out_dir / f"{plot_name}.png"
-                    fig.savefig(p)
+                    write_bytes(p, figure_png(fig), "--out")
                     paths[plot_name] = p
                 except Exception:  # noqa: BLE001 - a broken plot must not lose the results
                     log.exception("plot %s failed", plot_name)
@@ -318,3 +322,10 @@ def _csv_cell(value: Any) -> Any:
     if isinstance(value, dict | list):
         return json.dumps(value)
     return value
+
+
+def figure_png(fig) -> bytes:
+    """A matplotlib figure as PNG bytes (written through `workbench.fileio`, not by savefig)."""
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png")
+    return buffer.getvalue()

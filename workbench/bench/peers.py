@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from workbench.fileio import write_text
 from workbench.peers import INSTALL_HINT, ompl_available
 
 log = logging.getLogger(__name__)
@@ -299,5 +300,5 @@ def run(args: argparse.Namespace) -> int:
     # results.json and .csv keep seconds (interfaces spec); the Markdown table shows ms.
     md = paths["md"].read_text(encoding="utf-8").splitlines()[:3]
     table = markdown_table([_for_display(r) for r in rows], COLUMNS)
-    paths["md"].write_text("\n".join([*md, "", table, "", notes, ""]), encoding="utf-8")
+    write_text(paths["md"], "\n".join([*md, "", table, "", notes, ""]), "--out")
     return 0, paths["md"].read_text(encoding="utf-8")

@@ -22,6 +22,7 @@ import numpy as np
 from workbench.api import Problem, make_problem, solve, split_params, typed_plan_params
 from workbench.bench.common import BenchmarkOutput, progress, summarise
 from workbench.endpoint import EndpointOptions
+from workbench.fileio import write_text
 from workbench.planners import make_options, parse_param_strings
 from workbench.scene import random_scene
 from workbench.smoothing import SmoothingOptions
@@ -254,6 +255,6 @@ def _rewrite_markdown_in_ms(md_path, output: BenchmarkOutput, display_rows) -> N
 
     text = md_path.read_text(encoding="utf-8").splitlines()
     header = [line for line in text[:3]]
-    md_path.write_text(
-        "\n".join([*header, "", markdown_table(display_rows, COLUMNS), ""]), encoding="utf-8"
+    write_text(
+        md_path, "\n".join([*header, "", markdown_table(display_rows, COLUMNS), ""]), "--out"
     )

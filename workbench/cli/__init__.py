@@ -28,6 +28,17 @@ COMMANDS = (
 EXIT_OK, EXIT_FAILED, EXIT_INVALID = 0, 1, 2
 
 
+def seed_type(text: str) -> int:
+    """argparse type of `--seed`: an integer >= 0 (numpy's generators refuse negative seeds)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text[:40]!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {value}")
+    return value
+
+
 class InvalidInput(Exception):
     """Raised by a command for bad user input; main() prints it on one line and exits 2."""
 
@@ -75,3 +86,7 @@ def main(argv: list[str] | None = None) -> int:
 
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    except OSError as exc:  # a file the command reads or writes: one line, not a traceback
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"workbench {args.command}: {where}{exc.strerror or exc}", file=sys.stderr)
+        return EXIT_INVALID

@@ -10,6 +10,8 @@ import argparse
 import importlib
 import sys
 
+from workbench.cli import seed_type
+
 BENCHMARKS = {
     "table1": "the paper's Table 1: all planners in 2-D and 3-D point spaces",
     "planning": "the UR3 in seeded orchard scenes: our planners, planning and smoothing",
@@ -25,7 +27,7 @@ def add_parser(subparsers) -> None:
     for name, text in BENCHMARKS.items():
         q = sub.add_parser(name, help=text, description=text)
         q.add_argument("--runs", type=int, default=None, help="runs (per case); default per bench")
-        q.add_argument("--seed", type=int, default=0, help="first seed (run r uses seed + r)")
+        q.add_argument("--seed", type=seed_type, default=0, help="first seed (run r uses seed + r)")
         q.add_argument("--out", default=None, help=f"output directory (default out/bench-{name})")
         q.add_argument(
             "--param",
@@ -109,6 +111,11 @@ def run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 2
+    from workbench.fileio import check_output_dir, check_writable
+
+    out = check_output_dir(args.out or f"out/bench-{name}", "--out")  # before the runs
+    for result_file in ("results.json", "results.csv", "results.md"):
+        check_writable(out / result_file, "--out")
     # A benchmark returns its exit code, or (exit code, report) for the CLI to print.
     outcome = module.run(args)
     if isinstance(outcome, tuple):

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from workbench.cli import seed_type
+
 METHOD_NAMES = (
     "vs-irrt",
     "irrt",
@@ -24,7 +26,7 @@ def add_parser(subparsers) -> None:
     )
     p.add_argument("scene", help="scene file (vsirrt-scene/1)")
     p.add_argument("--method", default="vs-irrt", choices=METHOD_NAMES)
-    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--seed", type=seed_type, default=1)
     p.add_argument("--world", default="true", choices=("true", "perceived"))
     p.add_argument("--no-errors", action="store_true", help="no joint, hand-eye or depth error")
     p.add_argument("--json", metavar="FILE|-", help="write the result JSON to FILE or stdout")
@@ -41,6 +43,10 @@ def run(args: argparse.Namespace) -> int:
     scene = load_scene(args.scene)
     planner = "irrt" if args.method == "vs-irrt" else args.method
     params = parse_params(planner, args.param)
+    if args.json and args.json != "-":
+        from workbench.fileio import check_writable
+
+        check_writable(args.json, "--json")  # before the work, not after it
     options = PickOptions(world=args.world)
     if args.no_errors:
         options = PickOptions(world=args.world, errors=NO_ERRORS)
@@ -50,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
         return 0 if result.success else 1
     print(summary(scene.name, result))
     if args.json:
-        write_text_atomic(args.json, result.to_json_text())
+        write_text_atomic(args.json, result.to_json_text(), "--json")
         print(f"result written to {args.json}")
     return 0 if result.success else 1
 

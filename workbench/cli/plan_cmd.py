@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from workbench.cli import seed_type
+
 PLANNER_NAMES = ("rrt", "rrt-connect", "rrt-star", "rrt-star-connect", "informed-rrt-star", "irrt")
 
 
@@ -16,7 +18,7 @@ def add_parser(subparsers) -> None:
     )
     p.add_argument("scene", help="scene file (JSON)")
     p.add_argument("--planner", default="irrt", choices=PLANNER_NAMES)
-    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--seed", type=seed_type, default=1)
     p.add_argument("--world", default="true", choices=("true", "perceived"))
     p.add_argument("--json", metavar="FILE|-", help="write the result JSON to FILE or stdout")
     p.add_argument(
@@ -49,6 +51,10 @@ def run(args: argparse.Namespace) -> int:
 
     scene = load_any(args.scene)
     params = parse_params(args.planner, args.param)
+    if args.json and args.json != "-":
+        from workbench.fileio import check_writable
+
+        check_writable(args.json, "--json")  # before the work, not after it
     if isinstance(scene, PointScene):
         from workbench.points_api import plan_points
 
@@ -66,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
         if args.json:
             from workbench.scene.io import write_text_atomic
 
-            write_text_atomic(args.json, result.to_json_text())
+            write_text_atomic(args.json, result.to_json_text(), "--json")
             print(f"result written to {args.json}")
     return 0 if result.success else 1
 

@@ -4,13 +4,15 @@ from __future__ import annotations
 
 import argparse
 
+from workbench.cli import seed_type
+
 
 def add_parser(subparsers) -> None:
     p = subparsers.add_parser("record", help="record a planning and servo run to a .viser replay")
     p.add_argument("scene", help="a vsirrt-scene/1 or vsirrt-points/1 file")
     p.add_argument("--out", required=True, help="the .viser file to write")
     p.add_argument("--planner", default="irrt")
-    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--seed", type=seed_type, default=1)
     p.add_argument("--world", choices=("true", "perceived"), default="true")
     p.add_argument("--no-servo", action="store_true", help="record the planning only")
     p.add_argument(
@@ -31,6 +33,9 @@ def run(args: argparse.Namespace) -> int:
 
     if not args.out.endswith(".viser"):
         raise InvalidInput(f"--out: {args.out!r} must end in .viser")
+    from workbench.fileio import check_writable
+
+    check_writable(args.out, "--out")  # before the recording, not after it
     try:
         scene = load_any(args.scene)
     except OSError as exc:

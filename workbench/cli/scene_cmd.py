@@ -35,12 +35,13 @@ def _run_random(args: argparse.Namespace) -> int:
 
     if args.seed < 0:
         raise ValueError(f"--seed: must be >= 0, got {args.seed}")
+    if args.out:
+        from workbench.fileio import check_writable
+
+        check_writable(args.out, "--out")
     text = dumps_scene(random_scene(args.seed))
     if args.out:
-        try:
-            write_text_atomic(args.out, text)
-        except OSError as exc:
-            raise ValueError(f"--out: cannot write {args.out}: {exc.strerror}") from exc
+        write_text_atomic(args.out, text, "--out")
     else:
         sys.stdout.write(text)
     return 0

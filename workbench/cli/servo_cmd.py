@@ -44,8 +44,9 @@ def add_parser(subparsers) -> None:
 
 def run(args: argparse.Namespace) -> int:
     import csv
-    from pathlib import Path
+    import io
 
+    from workbench.fileio import check_output_dir, write_bytes, write_text
     from workbench.servo.controller import ControllerOptions
     from workbench.servo.simulate import HISTORY_COLUMNS, SimOptions, simulate
 
@@ -62,21 +63,22 @@ def run(args: argparse.Namespace) -> int:
         max_speed=args.max_speed,
     )
     opts = SimOptions(rate_hz=args.rate, duration_s=args.duration, controller=ctl)
+    out = check_output_dir(args.out, "--out")  # before the simulation, not after it
     res = simulate(opts)
 
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    with (out / "servo.csv").open("w", newline="", encoding="utf-8") as fh:
-        w = csv.writer(fh)
-        w.writerow(HISTORY_COLUMNS)
-        for row in res.history:
-            w.writerow([f"{x:.6g}" for x in row])
+    buffer = io.StringIO(newline="")
+    w = csv.writer(buffer)
+    w.writerow(HISTORY_COLUMNS)
+    for row in res.history:
+        w.writerow([f"{x:.6g}" for x in row])
+    write_text(out / "servo.csv", buffer.getvalue(), "--out")
 
     import matplotlib
 
     matplotlib.use("Agg")
     from matplotlib.figure import Figure
 
+    from workbench.bench.common import figure_png
     from workbench.bench.servo import (
         plot_camera_path,
         plot_errors,
@@ -95,7 +97,7 @@ def run(args: argparse.Namespace) -> int:
         fig = Figure(figsize=(8, 5), dpi=110)
         fn(fig)
         fig.tight_layout()
-        fig.savefig(out / f"{name}.png")
+        write_bytes(out / f"{name}.png", figure_png(fig), "--out")
 
     def fmt(t):
         return "never" if t is None else f"{t:.2f} s"

@@ -19,7 +19,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -48,6 +47,8 @@ from workbench.scene.validate import (
 
 
 def _kind(value: Any) -> str:
+    if isinstance(value, _HugeInteger):
+        return f"a {value.digits}-digit integer"
     if value is None:
         return "null"
     if isinstance(value, bool):
@@ -84,7 +85,31 @@ def _object(
     return value
 
 
+# Integers longer than this many digits are kept as _HugeInteger by the JSON parser, so that
+# the field they stand in is named (Python refuses to convert more than 4300 digits).
+_MAX_INT_DIGITS = 400
+
+
+class _HugeInteger:
+    """An integer literal of more than _MAX_INT_DIGITS digits (only its length is kept)."""
+
+    __slots__ = ("digits",)
+
+    def __init__(self, text: str) -> None:
+        self.digits = len(text.lstrip("-"))
+
+
+def _parse_int(text: str) -> int | _HugeInteger:
+    return _HugeInteger(text) if len(text) > _MAX_INT_DIGITS else int(text)
+
+
+def _huge(value: Any, path: str) -> None:
+    if isinstance(value, _HugeInteger):
+        raise SceneError(path, f"a {value.digits}-digit integer is out of range")
+
+
 def _number(value: Any, path: str) -> float:
+    _huge(value, path)
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise SceneError(path, f"must be a number, got {_kind(value)}")
     try:
@@ -97,6 +122,7 @@ def _number(value: Any, path: str) -> float:
 
 
 def _integer(value: Any, path: str) -> int:
+    _huge(value, path)
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise SceneError(path, f"must be an integer, got {_kind(value)}")
     if isinstance(value, float) and not (math.isfinite(value) and value.is_integer()):
@@ -401,7 +427,7 @@ def parse_text(text: str, source: str = "<string>", *, yaml: bool = False) -> An
             where = f"line {mark.line + 1}: " if mark is not None else ""
             raise SceneError("", f"{where}invalid YAML", source=source) from exc
     try:
-        return json.loads(text, object_pairs_hook=_no_duplicates)
+        return json.loads(text, object_pairs_hook=_no_duplicates, parse_int=_parse_int)
     except json.JSONDecodeError as exc:
         raise SceneError(
             "", f"line {exc.lineno} column {exc.colno}: invalid JSON: {exc.msg}", source=source
@@ -413,17 +439,17 @@ def parse_text(text: str, source: str = "<string>", *, yaml: bool = False) -> An
 
 
 def read_document(path: str | os.PathLike) -> Any:
-    """The parsed document of a scene file, with file-level errors as SceneError."""
+    """The parsed document of a scene file, with file-level errors as SceneError. Only
+    regular files of at most `workbench.fileio.MAX_READ_BYTES` (64 MB) are read."""
+    from workbench.fileio import InputError, read_bytes
+
     p = Path(path)
     source = str(path)
     try:
-        raw = p.read_bytes()
-    except FileNotFoundError:
-        raise SceneError("", "no such file", source=source) from None
-    except IsADirectoryError:
-        raise SceneError("", "is a directory, not a scene file", source=source) from None
-    except OSError as exc:
-        raise SceneError("", f"cannot read: {exc.strerror}", source=source) from exc
+        raw = read_bytes(p)
+    except InputError as exc:
+        reason = str(exc).removeprefix(f"{p}: ")
+        raise SceneError("", reason, source=source) from None
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
@@ -451,25 +477,26 @@ def load_point_scene(path: str | os.PathLike) -> PointScene:
 def load_any(path: str | os.PathLike) -> Scene | PointScene:
     """Load an arm or a point scene, whichever the file's `format` says."""
     doc = read_document(path)
-    if isinstance(doc, dict) and doc.get("format") == POINTS_FORMAT:
+    fmt = doc.get("format") if isinstance(doc, dict) else None
+    if fmt == POINTS_FORMAT:
         return _with_source(point_scene_from_dict, doc, str(path))
+    if isinstance(fmt, str) and fmt != SCENE_FORMAT:
+        raise SceneError(
+            "format",
+            f"{fmt!r} is not supported (supported: {SCENE_FORMAT!r} for arm scenes, "
+            f"{POINTS_FORMAT!r} for point scenes)",
+            source=str(path),
+        )
     return _with_source(scene_from_dict, doc, str(path))
 
 
-def write_text_atomic(path: str | os.PathLike, text: str) -> None:
+def write_text_atomic(path: str | os.PathLike, text: str, what: str | None = None) -> None:
     """Write `text` to `path` through a temporary file and a rename, so a failure never leaves
-    a half-written or truncated file in place of the old one."""
-    target = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or ".")
-    done = False
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
-        os.replace(tmp, target)
-        done = True
-    finally:
-        if not done:
-            Path(tmp).unlink(missing_ok=True)
+    a half-written or truncated file in place of the old one; only to a regular file or a new
+    path, symlinks followed, the file's mode kept (`workbench.fileio.write_text`)."""
+    from workbench.fileio import write_text
+
+    write_text(path, text, what)
 
 
 def save_scene(scene: Scene, path: str | os.PathLike) -> None:

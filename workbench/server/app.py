@@ -45,10 +45,11 @@ class Timing:
 
 
 def _slug(name: str) -> str:
-    """A file-name-safe version of a scene name."""
-    import re
+    """A file-name-safe version of a scene name, at most 100 characters (the name itself is
+    kept in the file)."""
+    from workbench.fileio import safe_file_name
 
-    return re.sub(r"[^A-Za-z0-9_.-]+", "-", name).strip("-") or "scene"
+    return safe_file_name(name)
 
 
 def default_scene() -> Scene:
@@ -231,12 +232,12 @@ class Session:
     def _write_out(self, files: list[tuple[str, bytes]]) -> list[Path]:
         """Write files into the server's output directory and send each to the browser as a
         download; the page names the directory."""
-        out_dir = self.app.out_dir
-        out_dir.mkdir(parents=True, exist_ok=True)
+        from workbench.fileio import check_output_dir, write_bytes
+
+        out_dir = check_output_dir(self.app.out_dir, "output directory")
         written = []
         for name, data in files:
-            path = out_dir / name
-            path.write_bytes(data)
+            path = write_bytes(out_dir / name, data, "output file")
             written.append(path)
             self.client.send_file_download(name, data, save_immediately=True)
         self.exported = written
@@ -246,8 +247,12 @@ class Session:
         from workbench.scene import dumps_point_scene, dumps_scene
 
         s = self.scene
-        text = dumps_point_scene(s) if isinstance(s, PointScene) else dumps_scene(s)
-        (path,) = self._write_out([(f"{_slug(s.name or 'scene')}.json", text.encode())])
+        try:
+            text = dumps_point_scene(s) if isinstance(s, PointScene) else dumps_scene(s)
+            (path,) = self._write_out([(f"{_slug(s.name or 'scene')}.json", text.encode())])
+        except ValueError as exc:  # SceneError, OutputError: shown, the old file kept
+            self.controls.show_message(f"could not save the scene: {exc}")
+            return []
         self.controls.show_message(f"scene saved to {path} (and sent as a download)")
         return [path]
 
@@ -260,12 +265,16 @@ class Session:
             self.controls.show_message("nothing to export: press Plan first")
             return []
         stem = f"{_slug(self.scene.name or 'scene')}-{o.planner}-seed{o.seed}"
-        paths = self._write_out(
-            [
-                (f"{stem}-result.json", (json.dumps(o.to_json(), indent=1) + "\n").encode()),
-                (f"{stem}-paths.csv", o.to_csv().encode()),
-            ]
-        )
+        try:
+            paths = self._write_out(
+                [
+                    (f"{stem}-result.json", (json.dumps(o.to_json(), indent=1) + "\n").encode()),
+                    (f"{stem}-paths.csv", o.to_csv().encode()),
+                ]
+            )
+        except ValueError as exc:  # OutputError: shown in the page
+            self.controls.show_message(f"could not export: {exc}")
+            return []
         self.controls.show_message(
             f"exported {paths[0].name} and {paths[1].name} to {paths[0].parent} "
             "(and sent as downloads)"

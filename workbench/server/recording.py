@@ -148,8 +148,10 @@ def _record_servo(view: SceneView, ser, scene: Scene, out, seed: int) -> str:
 
 
 def record_file(scene: Scene | PointScene, path: str | Path, **kw: Any) -> Recording:
+    from workbench.fileio import write_bytes
+
     data, summary = record_bytes(scene, **kw)
-    Path(path).write_bytes(data)
+    write_bytes(path, data, "--out")
     return summary
 
 
