@@ -18,6 +18,7 @@ PLANNERS: dict[str, type[Planner]] = {
 }
 ASYMPTOTICALLY_OPTIMAL = ("rrt-star", "rrt-star-connect", "informed-rrt-star")
 _ALIASES = {"lambda": "lambda_"}
+_MAX_VALUE_CHARS = 100  # longest --param value (a number needs at most ~25 characters)
 
 
 def _planner_class(name: str) -> type[Planner]:
@@ -64,6 +65,11 @@ def parse_value(key: str, raw: str, annotation: Any) -> Any:
     optionally None; anything else is kept as the stripped string)."""
     args = typing.get_args(annotation) if isinstance(annotation, types.UnionType) else (annotation,)
     text = raw.strip()
+    if len(text) > _MAX_VALUE_CHARS:  # e.g. 5000 digits: name the option, do not echo them
+        raise ValueError(
+            f"option {key}: a {len(text)}-character value is out of range "
+            f"(at most {_MAX_VALUE_CHARS} characters)"
+        )
     if text.lower() in ("none", "null") and type(None) in args:
         return None
     if bool in args:

@@ -45,6 +45,19 @@ UR3_REACH_M = 0.5
 # the base axis, offsets included), from the base plane to the top of the shoulder housing.
 UR3_BASE_COLUMN_RADIUS = 0.1
 UR3_BASE_COLUMN_TOP = 0.1519 + 0.055
+# [decision, issue 12] Scale limits, so that no number overflows on its way through the
+# geometry (a 1e308 radius squared is inf) and every message names the value the user wrote.
+# Arm scenes: every coordinate, radius and box size at most MAX_ARM_SCENE_M metres (the UR3
+# reaches 0.5 m; a 1 km orchard is far beyond any use). Point scenes (any units): every number
+# at most MAX_POINT_COORDINATE in magnitude, and every side, radius and box width at least
+# MIN_RELATIVE_SIZE times the scene's scale (its largest |bound|): below that float64 (16
+# digits) no longer tells the obstacle's edge from its centre, and no check can be exact.
+MAX_ARM_SCENE_M = 1000.0
+MAX_POINT_COORDINATE = 1e12
+MIN_RELATIVE_SIZE = 1e-9
+# Camera images at most MAX_IMAGE_SIDE_PX on a side (4096 x 4096 RGB-D is ~200 MB of buffers;
+# the D435i gives 1280 x 720).
+MAX_IMAGE_SIDE_PX = 4096
 
 
 class SceneError(ValueError):
@@ -158,6 +171,32 @@ def _positive(value: float, field: str) -> float:
     return value
 
 
+def _at_most(values: Iterable[float], field: str, limit: float, unit: str = "") -> None:
+    """Every |value| <= limit (the scale limits at the top of this module)."""
+    values = tuple(values)
+    for i, v in enumerate(values):
+        if abs(float(v)) > limit:
+            name = f"{field}[{i}]" if len(values) > 1 else field
+            raise SceneError(name, f"must be <= {limit:g}{unit} in magnitude, got {float(v)!r}")
+
+
+def _arm_scale(scene: Scene) -> None:
+    """Every coordinate and size of an arm scene within MAX_ARM_SCENE_M (m)."""
+    lim = MAX_ARM_SCENE_M
+    _at_most(scene.robot.base_position, "robot.base.position", lim, " m")
+    named: list[tuple[str, Sphere | Capsule | Box | Leaf]] = [("target", scene.target)]
+    named += [(f"fruits[{i}]", f) for i, f in enumerate(scene.fruits)]
+    named += [(f"branches[{i}]", b) for i, b in enumerate(scene.branches)]
+    named += [(f"boxes[{i}]", b) for i, b in enumerate(scene.boxes)]
+    named += [(f"leaves[{i}]", leaf) for i, leaf in enumerate(scene.leaves)]
+    for name, shape in named:
+        for key in ("center", "p0", "p1", "size"):
+            if hasattr(shape, key):
+                _at_most(getattr(shape, key), f"{name}.{key}", lim, " m")
+        if hasattr(shape, "radius"):
+            _at_most([shape.radius], f"{name}.radius", lim, " m")
+
+
 def _check_sphere(s: Sphere, field: str) -> None:
     _vector(s.center, f"{field}.center", 3)
     _positive(s.radius, f"{field}.radius")
@@ -195,6 +234,8 @@ def validate_camera(camera: Camera, field: str = "camera") -> None:
             raise SceneError(f"{field}.{key}", f"must be an integer, got {value!r}")
         if value <= 0:
             raise SceneError(f"{field}.{key}", f"must be > 0, got {value!r}")
+        if value > MAX_IMAGE_SIDE_PX:
+            raise SceneError(f"{field}.{key}", f"must be <= {MAX_IMAGE_SIDE_PX} px, got {value!r}")
     _positive(camera.fx, f"{field}.fx")
     _positive(camera.fy, f"{field}.fy")
     _finite(camera.cx, f"{field}.cx")
@@ -269,6 +310,7 @@ def validate_scene(scene: Scene) -> Scene:
         _check_box(b, f"boxes[{i}]")
     for i, leaf in enumerate(scene.leaves):
         _check_leaf(leaf, f"leaves[{i}]")
+    _arm_scale(scene)
     if scene.camera is not None:
         validate_camera(scene.camera)
     validate_reach(scene)
@@ -307,28 +349,61 @@ def validate_point_scene(ps: PointScene) -> PointScene:
         raise SceneError(
             "bounds", f"must have {dim} [lo, hi] pairs (the dimension), got {len(ps.bounds)}"
         )
+    lim = MAX_POINT_COORDINATE
     lo = np.empty(dim)
     hi = np.empty(dim)
     for i, pair in enumerate(ps.bounds):
         lo[i], hi[i] = _vector(pair, f"bounds[{i}]", 2)
+        _at_most((lo[i], hi[i]), f"bounds[{i}]", lim)
         if not lo[i] < hi[i]:
-            raise SceneError(f"bounds[{i}]", f"needs lo < hi, got [{lo[i]!r}, {hi[i]!r}]")
+            raise SceneError(
+                f"bounds[{i}]", f"needs lo < hi, got [{float(lo[i])!r}, {float(hi[i])!r}]"
+            )
+    # The smallest size float64 still resolves at this scene's scale (MIN_RELATIVE_SIZE).
+    scale = float(max(np.abs(lo).max(), np.abs(hi).max()))
+    smallest = MIN_RELATIVE_SIZE * scale
+    for i in range(dim):
+        if not hi[i] - lo[i] >= smallest:
+            raise SceneError(
+                f"bounds[{i}]",
+                f"width {float(hi[i] - lo[i])!r} is below {MIN_RELATIVE_SIZE:g} x the scene's "
+                f"scale {scale:g}: too narrow to check exactly",
+            )
+    _at_most(start, "start", lim)
+    _at_most(goal, "goal", lim)
     for i, disc in enumerate(ps.obstacles):
-        _vector(disc.center, f"obstacles[{i}].center", dim)
-        _positive(disc.radius, f"obstacles[{i}].radius")
+        _at_most(_vector(disc.center, f"obstacles[{i}].center", dim), f"obstacles[{i}].center", lim)
+        radius = _positive(disc.radius, f"obstacles[{i}].radius")
+        _at_most([radius], f"obstacles[{i}].radius", lim)
+        if not radius >= smallest:
+            raise SceneError(
+                f"obstacles[{i}].radius",
+                f"{radius!r} is below {MIN_RELATIVE_SIZE:g} x the scene's scale {scale:g} "
+                "(a degenerate obstacle: too small to check exactly)",
+            )
     for i, box in enumerate(ps.boxes):
         bmin = _vector(box.min, f"boxes[{i}].min", dim)
         bmax = _vector(box.max, f"boxes[{i}].max", dim)
+        _at_most(bmin, f"boxes[{i}].min", lim)
+        _at_most(bmax, f"boxes[{i}].max", lim)
         for k in range(dim):
             if not bmin[k] < bmax[k]:
                 raise SceneError(
-                    f"boxes[{i}].max[{k}]", f"must be > min[{k}] = {bmin[k]!r}, got {bmax[k]!r}"
+                    f"boxes[{i}].max[{k}]",
+                    f"must be > min[{k}] = {float(bmin[k])!r}, got {float(bmax[k])!r}",
+                )
+            if not bmax[k] - bmin[k] >= smallest:
+                raise SceneError(
+                    f"boxes[{i}].max[{k}]",
+                    f"width {float(bmax[k] - bmin[k])!r} is below {MIN_RELATIVE_SIZE:g} x the "
+                    f"scene's scale {scale:g} (a degenerate obstacle: too thin to check exactly)",
                 )
     for key, x in (("start", start), ("goal", goal)):
         for k in range(dim):
             if not lo[k] <= x[k] <= hi[k]:
                 raise SceneError(
-                    f"{key}[{k}]", f"{x[k]!r} is outside the bounds [{lo[k]!r}, {hi[k]!r}]"
+                    f"{key}[{k}]",
+                    f"{float(x[k])!r} is outside the bounds [{float(lo[k])!r}, {float(hi[k])!r}]",
                 )
         hit = _inside_obstacle(ps, x)
         if hit is not None:
@@ -345,6 +420,10 @@ __all__ = [
     "UR3_REACH_M",
     "UR3_SHOULDER_IN_BASE",
     "UR3_UPPER",
+    "MAX_ARM_SCENE_M",
+    "MAX_IMAGE_SIDE_PX",
+    "MAX_POINT_COORDINATE",
+    "MIN_RELATIVE_SIZE",
     "SceneError",
     "point_box_distance",
     "point_leaf_distance",
