@@ -106,3 +106,10 @@ def test_safe_file_names(name, expected):
 
 def test_a_300_character_name_gives_a_short_file_name():
     assert len(safe_file_name("x" * 300, ".json")) == 105
+
+
+def test_an_upload_over_the_limit_is_refused_by_the_page_loader():
+    from workbench.server.app import parse_scene_bytes
+
+    with pytest.raises(ValueError, match="big.json: larger than the 64 MB limit"):
+        parse_scene_bytes("big.json", b" " * (MAX_READ_BYTES + 1))

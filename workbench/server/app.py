@@ -64,6 +64,7 @@ def default_scene() -> Scene:
 
 def parse_scene_bytes(name: str, content: bytes) -> Scene | PointScene:
     """An uploaded file -> a validated scene; ValueError (SceneError) naming the problem."""
+    from workbench.fileio import MAX_READ_BYTES
     from workbench.scene import (
         point_scene_from_dict,
         scene_from_dict,
@@ -72,6 +73,8 @@ def parse_scene_bytes(name: str, content: bytes) -> Scene | PointScene:
     )
     from workbench.scene.io import parse_text
 
+    if len(content) > MAX_READ_BYTES:  # the limit of scene files (workbench.fileio)
+        raise ValueError(f"{name}: larger than the {MAX_READ_BYTES >> 20} MB limit for scene files")
     try:
         text = content.decode("utf-8")
     except UnicodeDecodeError as exc:
