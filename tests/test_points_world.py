@@ -151,3 +151,23 @@ def test_shipped_table1_scenes_load_and_are_consistent(name):
     assert w.is_state_valid(np.array(scene.start)) and w.is_state_valid(np.array(scene.goal))
     # the fruit lie between start and goal: the straight line is blocked
     assert not w.is_motion_valid(np.array(scene.start), np.array(scene.goal))
+
+
+def test_the_sweep_over_many_discs_agrees_with_the_exact_reference():
+    # 500 discs (> SWEEP_MIN_DISCS: only those within a segment's x range are tested), some
+    # segments long, some short, some grazing: the answers equal the independent reference's
+    from exact_geometry import segment_meets_ball
+
+    rng = np.random.default_rng(11)
+    centers = rng.uniform(0, 100, (500, 2))
+    radii = 10.0 ** rng.uniform(-3, 0, 500)
+    w = PointWorld([0, 0], [100, 100], disc_centers=centers, disc_radii=radii)
+    a = rng.uniform(0, 100, (200, 2))
+    b = np.clip(a + rng.normal(0, 1, (200, 2)) * rng.choice([1.0, 30.0], (200, 1)), 0, 100)
+    expected = [
+        not any(segment_meets_ball(p, q, c, r) for c, r in zip(centers, radii, strict=True))
+        for p, q in zip(a, b, strict=True)
+    ]
+    assert w.segments_valid(a, b).tolist() == expected
+    assert [w.is_motion_valid(p, q) for p, q in zip(a, b, strict=True)] == expected
+    assert 0 < sum(expected) < 200

@@ -24,6 +24,11 @@ from workbench.planners.space import Space
 # Obstacles tested per numpy pass in the batched edge check: bounds the temporaries at
 # about CHUNK_PAIRS * 8 bytes per array however many segments and discs there are.
 CHUNK_PAIRS = 1 << 18
+# With more discs than this, a segment is tested only against the discs whose centre's first
+# coordinate lies within its own x range widened by the largest radius (a sorted sweep):
+# the others cannot touch it. Samples of a curve are tested in runs of SWEEP_GROUP segments.
+SWEEP_MIN_DISCS = 64
+SWEEP_GROUP = 16
 
 
 def _rows(values, d: int, name: str) -> np.ndarray:
@@ -71,7 +76,17 @@ class PointWorld:
             or np.any(self.radii <= 0)
         ):
             raise ValueError("disc_radii: need one finite radius > 0 per disc centre")
+        # Discs sorted by the first coordinate of their centre, for the sweep.
+        order = np.argsort(self.centers[:, 0], kind="stable")
+        self.centers, self.radii = self.centers[order], self.radii[order]
         self._r2 = self.radii**2
+        self._x_sorted = self.centers[:, 0].copy()
+        # The sweep's margin: the largest radius plus a hair of the scene's scale, so that
+        # rounding in `x - margin` never drops a disc that touches.
+        scale = float(np.max(np.abs(np.concatenate([self.space.lower, self.space.upper]))))
+        self._sweep_margin = (float(self.radii.max()) if self.radii.size else 0.0) * (
+            1.0 + 1e-9
+        ) + 1e-9 * scale
         self.box_min = _rows(box_mins, d, "box_mins")
         self.box_max = _rows(box_maxs, d, "box_maxs")
         if self.box_min.shape != self.box_max.shape or np.any(self.box_min >= self.box_max):
@@ -132,18 +147,16 @@ class PointWorld:
         free = np.ones(a.shape[0], dtype=bool)
         d = b - a  # (n, dim)
         dd = np.einsum("nd,nd->n", d, d)
-        if self.radii.size:
-            # Closest point of the segment to each centre: a + t d, t the clamped projection
-            # (a point segment, dd = 0, has t = 0). Measured from the centre, so the numbers
-            # stay of the size of the scene, not of its coordinates.
-            safe_dd = np.where(dd > 0.0, dd, 1.0)
-            for lo, hi in self._chunks(a.shape[0], self.radii.size):
-                p = self.centers[None, lo:hi, :] - a[:, None, :]  # (n, k, dim)
-                t = np.einsum("nkd,nd->nk", p, d) / safe_dd[:, None]
-                t = np.clip(np.where(dd[:, None] > 0.0, t, 0.0), 0.0, 1.0)
-                gap = p - t[:, :, None] * d[:, None, :]
-                hit = np.einsum("nkd,nkd->nk", gap, gap) <= self._r2[lo:hi]
-                free &= ~hit.any(axis=1)
+        if self.radii.size > SWEEP_MIN_DISCS:
+            for s in range(0, a.shape[0], SWEEP_GROUP):
+                group = slice(s, s + SWEEP_GROUP)
+                x = np.concatenate([a[group, 0], b[group, 0]])
+                lo = np.searchsorted(self._x_sorted, x.min() - self._sweep_margin, "left")
+                hi = np.searchsorted(self._x_sorted, x.max() + self._sweep_margin, "right")
+                if hi > lo:
+                    free[group] &= self._misses_discs(a[group], d[group], dd[group], lo, hi)
+        elif self.radii.size:
+            free &= self._misses_discs(a, d, dd, 0, self.radii.size)
         if self.box_min.shape[0]:
             # Slab test on closed boxes: the parameter interval [t_in, t_out] inside every
             # slab must meet [0, 1]. An axis along which the segment does not move keeps
@@ -162,6 +175,26 @@ class PointWorld:
                 enter = np.maximum(t_in.max(axis=2), 0.0)
                 leave = np.minimum(t_out.min(axis=2), 1.0)
                 free &= ~(enter <= leave).any(axis=1)
+        return free
+
+    def _misses_discs(
+        self, a: np.ndarray, d: np.ndarray, dd: np.ndarray, first: int, last: int
+    ) -> np.ndarray:
+        """(n,) True where segment a_i + t d_i, t in [0, 1], meets none of discs first..last-1.
+
+        The closest point of the segment to each centre is a + t d, t the clamped projection
+        (a point segment, dd = 0, has t = 0); measured from the centre, so the numbers stay of
+        the size of the scene, not of its coordinates."""
+        free = np.ones(a.shape[0], dtype=bool)
+        safe_dd = np.where(dd > 0.0, dd, 1.0)
+        for lo, hi in self._chunks(a.shape[0], last - first):
+            lo, hi = lo + first, hi + first
+            p = self.centers[None, lo:hi, :] - a[:, None, :]  # (n, k, dim)
+            t = np.einsum("nkd,nd->nk", p, d) / safe_dd[:, None]
+            t = np.clip(np.where(dd[:, None] > 0.0, t, 0.0), 0.0, 1.0)
+            gap = p - t[:, :, None] * d[:, None, :]
+            hit = np.einsum("nkd,nkd->nk", gap, gap) <= self._r2[lo:hi]
+            free &= ~hit.any(axis=1)
         return free
 
     # -- the checker protocol ------------------------------------------------------------------
