@@ -314,3 +314,10 @@ def test_no_traceback_reaches_the_user(argv, device):
     assert "Traceback" not in proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1
     assert len(proc.stderr) < 400  # the 5000 digits are not echoed back
+
+
+def test_bench_table1_with_a_tiny_resolution_is_refused(tmp_path, capsys):
+    code, _, err = _run(
+        capsys, "bench", "table1", "--runs", "1", "--resolution", "1e-9", "--out", tmp_path
+    )
+    assert code == 2 and "--resolution 1e-09: must be >= 0.01" in err

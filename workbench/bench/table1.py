@@ -374,7 +374,16 @@ def _plots(rows: list[dict], examples: dict[str, tuple[Any, dict]]):
 
 
 def run_table1(cfg: Table1Config) -> dict[str, Any]:
+    from workbench.points_api import MIN_RESOLUTION_FRACTION
+
     scenes = [_load_env(p) for p in cfg.envs]
+    for scene in scenes:  # the smoothing samples at `resolution`: bound it (issue 12)
+        smallest = MIN_RESOLUTION_FRACTION * min(hi - lo for lo, hi in scene.bounds)
+        if not cfg.resolution >= smallest:
+            raise ValueError(
+                f"--resolution {cfg.resolution!r}: must be >= {smallest:g} for {scene.name} "
+                f"({MIN_RESOLUTION_FRACTION:g} of its smallest side)"
+            )
     rows: list[dict[str, Any]] = []
     examples: dict[str, tuple[Any, dict | None]] = {}
     jobs = [(s, name, mode) for s in scenes for name, mode in cfg.cases]
