@@ -113,3 +113,14 @@ def test_an_upload_over_the_limit_is_refused_by_the_page_loader():
 
     with pytest.raises(ValueError, match="big.json: larger than the 64 MB limit"):
         parse_scene_bytes("big.json", b" " * (MAX_READ_BYTES + 1))
+
+
+def test_an_output_directory_is_only_checked_when_asked_not_to_create(tmp_path):
+    from workbench.fileio import check_output_dir
+
+    check_output_dir(tmp_path / "a" / "b", create=False)
+    assert not (tmp_path / "a").exists()
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(OutputError, match="is not one"):
+        check_output_dir(tmp_path / "file" / "sub", create=False)
+    assert check_output_dir(tmp_path / "a" / "b").is_dir()

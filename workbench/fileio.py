@@ -76,12 +76,25 @@ def check_writable(path: str | os.PathLike, what: str | None = None) -> Path:
     return target
 
 
-def check_output_dir(path: str | os.PathLike, what: str | None = None) -> Path:
-    """An output directory (created with its parents when missing) that can be written."""
+def check_output_dir(
+    path: str | os.PathLike, what: str | None = None, *, create: bool = True
+) -> Path:
+    """An output directory that can be written, created with its parents when missing (with
+    create=False only checked: it exists as a writable directory, or its nearest existing
+    ancestor is one, so that it can be made when the results are written)."""
     where = _prefix(what, path)
     p = Path(path)
     if p.exists() and not p.is_dir():
         raise OutputError(f"{where}: is not a directory")
+    if not create and not p.exists():
+        ancestor = p.absolute().parent
+        while not ancestor.exists():
+            ancestor = ancestor.parent
+        if not ancestor.is_dir():
+            raise OutputError(f"{where}: cannot create the directory: {ancestor} is not one")
+        if not os.access(ancestor, os.W_OK | os.X_OK):
+            raise OutputError(f"{where}: cannot create the directory: {ancestor} is not writable")
+        return p
     try:
         p.mkdir(parents=True, exist_ok=True)
     except OSError as exc:

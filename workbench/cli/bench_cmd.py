@@ -113,9 +113,10 @@ def run(args: argparse.Namespace) -> int:
         return 2
     from workbench.fileio import check_output_dir, check_writable
 
-    out = check_output_dir(args.out or f"out/bench-{name}", "--out")  # before the runs
+    out = check_output_dir(args.out or f"out/bench-{name}", "--out", create=False)  # before runs
     for result_file in ("results.json", "results.csv", "results.md"):
-        check_writable(out / result_file, "--out")
+        if out.is_dir():
+            check_writable(out / result_file, "--out")
     # A benchmark returns its exit code, or (exit code, report) for the CLI to print.
     outcome = module.run(args)
     if isinstance(outcome, tuple):
