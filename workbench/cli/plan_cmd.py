@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from workbench.cli import seed_type
+
 PLANNER_NAMES = ("rrt", "rrt-connect", "rrt-star", "rrt-star-connect", "informed-rrt-star", "irrt")
 
 
@@ -16,7 +18,7 @@ def add_parser(subparsers) -> None:
     )
     p.add_argument("scene", help="scene file (JSON)")
     p.add_argument("--planner", default="irrt", choices=PLANNER_NAMES)
-    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--seed", type=seed_type, default=1)
     p.add_argument("--world", default="true", choices=("true", "perceived"))
     p.add_argument("--json", metavar="FILE|-", help="write the result JSON to FILE or stdout")
     p.add_argument(
@@ -75,6 +77,14 @@ def run(args: argparse.Namespace) -> int:
     params = parse_params(args.planner, args.param, getattr(args, "params", None))
     if args.trajectory and isinstance(scene, PointScene):
         raise InvalidInput("--trajectory: point scenes have no timed trajectory (arm scenes do)")
+    if args.json and args.json != "-":
+        from workbench.fileio import check_writable
+
+        check_writable(args.json, "--json")  # before the work, not after it
+    if args.trajectory:
+        from workbench.fileio import check_writable
+
+        check_writable(args.trajectory, "--trajectory")
     if isinstance(scene, PointScene):
         from workbench.points_api import plan_points
 
@@ -83,6 +93,8 @@ def run(args: argparse.Namespace) -> int:
         from workbench.api import plan
 
         result = plan(scene, planner=args.planner, seed=args.seed, world=args.world, **params)
+    if result.stats.get("true_world_valid") is False:
+        print(true_world_warning(result.stats["true_world_contact"]), file=sys.stderr)
     if args.json == "-":
         sys.stdout.write(result_text(result, args.tree))
     else:
@@ -90,7 +102,7 @@ def run(args: argparse.Namespace) -> int:
         if args.json:
             from workbench.scene.io import write_text_atomic
 
-            write_text_atomic(args.json, result_text(result, args.tree))
+            write_text_atomic(args.json, result_text(result, args.tree), "--json")
             print(f"result written to {args.json}")
     if args.trajectory:
         write_trajectory(args.trajectory, result, quiet=args.json == "-")
@@ -136,6 +148,15 @@ def write_trajectory(path: str, result, quiet: bool) -> None:
         print(f"trajectory written to {path}")
 
 
+def true_world_warning(contact: dict) -> str:
+    """One line: where the path planned in the perceived world touches the true scene."""
+    return (
+        f"warning: the path planned in the perceived world collides with the true scene: "
+        f"{contact['link']} touches {contact['obstacle']} at t = {contact['t']:.3f} "
+        "(fraction of the path; the status is the planner's)"
+    )
+
+
 def summary(name: str, result) -> str:
     s = result.stats
     lines = [
@@ -156,6 +177,11 @@ def summary(name: str, result) -> str:
             f"{len(result.shortcut_path)} after shortcut -> {cost:.3f} {unit} smoothed"
             + (" (B-spline fell back to the shortcut)" if s.get("smoothing_fell_back") else ""),
         ]
+    if s.get("true_world_valid") is not None:
+        lines.append(
+            "  true scene: the path is "
+            + ("valid" if s["true_world_valid"] else "NOT valid (see the warning)")
+        )
     tries = s.get("endpoint_tries", 1)
     if result.success and tries > 1:
         lines.append(f"  X_end: candidate {tries} (the earlier ones exhausted their budget share)")

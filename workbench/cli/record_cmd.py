@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from workbench.cli import seed_type
 from workbench.cli.bars import add_quiet, run_bar, wanted
 
 
@@ -12,7 +13,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("scene", help="a vsirrt-scene/1 or vsirrt-points/1 file")
     p.add_argument("--out", required=True, help="the .viser file to write")
     p.add_argument("--planner", default="irrt")
-    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--seed", type=seed_type, default=1)
     p.add_argument("--world", choices=("true", "perceived"), default="true")
     p.add_argument("--no-servo", action="store_true", help="record the planning only")
     p.add_argument(
@@ -34,6 +35,9 @@ def run(args: argparse.Namespace) -> int:
 
     if not args.out.endswith(".viser"):
         raise InvalidInput(f"--out: {args.out!r} must end in .viser")
+    from workbench.fileio import check_writable
+
+    check_writable(args.out, "--out")  # before the recording, not after it
     try:
         scene = load_any(args.scene)
     except OSError as exc:

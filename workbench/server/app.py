@@ -45,11 +45,11 @@ class Timing:
 
 
 def _slug(name: str) -> str:
-    """A file-name-safe version of a scene name."""
-    import re
+    """A file-name-safe version of a scene name, at most 100 characters (the name itself is
+    kept in the file)."""
+    from workbench.fileio import safe_file_name
 
-    # At most 80 characters: a file name has 255 bytes, and the caller adds a suffix.
-    return re.sub(r"[^A-Za-z0-9_.-]+", "-", name).strip("-.")[:80].strip("-.") or "scene"
+    return safe_file_name(name)
 
 
 def default_scene() -> Scene:
@@ -65,6 +65,7 @@ def default_scene() -> Scene:
 
 def parse_scene_bytes(name: str, content: bytes) -> Scene | PointScene:
     """An uploaded file -> a validated scene; ValueError (SceneError) naming the problem."""
+    from workbench.fileio import MAX_READ_BYTES
     from workbench.scene import (
         point_scene_from_dict,
         scene_from_dict,
@@ -74,7 +75,9 @@ def parse_scene_bytes(name: str, content: bytes) -> Scene | PointScene:
     from workbench.scene.io import parse_text
     from workbench.server.limits import check_page_scene, check_upload_size
 
-    check_upload_size(name, len(content))
+    if len(content) > MAX_READ_BYTES:  # the limit of scene files (workbench.fileio)
+        raise ValueError(f"{name}: larger than the {MAX_READ_BYTES >> 20} MB limit for scene files")
+    check_upload_size(name, len(content))  # the page's own, smaller limit (server.limits)
     try:
         text = content.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -270,19 +273,22 @@ class Session:
     def _write_out(self, files: list[tuple[str, bytes]]) -> list[Path]:
         """Write files into the server's output directory and send each to the browser as a
         download; the page names the directory."""
-        out_dir = self.app.out_dir
+        from workbench.fileio import check_output_dir, write_bytes
+
         written = []
+        try:
+            out_dir = check_output_dir(self.app.out_dir, "output directory")
+        except ValueError as exc:  # OutputError: say so, still send the downloads
+            out_dir = None
+            self.controls.show_message(f"could not write files: {exc} (sent as downloads only)")
         for name, data in files:
-            path = out_dir / name
-            try:
-                out_dir.mkdir(parents=True, exist_ok=True)
-                path.write_bytes(data)
-            except OSError as exc:  # full disk, no permission, ...: say so, keep going
-                self.controls.show_message(
-                    f"could not write {path}: {exc.strerror or exc} (sent as a download only)"
-                )
-            else:
-                written.append(path)
+            if out_dir is not None:
+                try:
+                    written.append(write_bytes(out_dir / name, data, "output file"))
+                except (OSError, ValueError) as exc:  # full disk, a FIFO in the way, ...
+                    self.controls.show_message(
+                        f"could not write {out_dir / name}: {exc} (sent as a download only)"
+                    )
             self.client.send_file_download(name, data, save_immediately=True)
         self.exported = written
         return written
@@ -291,7 +297,11 @@ class Session:
         from workbench.scene import dumps_point_scene, dumps_scene
 
         s = self.scene
-        text = dumps_point_scene(s) if isinstance(s, PointScene) else dumps_scene(s)
+        try:
+            text = dumps_point_scene(s) if isinstance(s, PointScene) else dumps_scene(s)
+        except ValueError as exc:  # SceneError: shown, nothing written
+            self.controls.show_message(f"could not save the scene: {exc}")
+            return []
         paths = self._write_out([(f"{_slug(s.name or 'scene')}.json", text.encode())])
         if paths:
             self.controls.show_message(f"scene saved to {paths[0]} (and sent as a download)")
