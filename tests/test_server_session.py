@@ -204,11 +204,15 @@ def test_export_writes_the_result_json_and_the_paths_csv(tab):
     assert len(rows) == 1 + n
 
 
-def test_random_scene_button_loads_the_seeded_scene(tab):
+def test_random_scene_button_loads_the_scene_seeds_scene_and_advances_it(tab):
     client, session = tab
-    session.controls.seed.value = 3
+    session.controls.seed.value = 7  # the planner's seed plays no part
+    session.controls.scene_seed.value = 3
     _press(client, session, session.controls.buttons["Random scene"], "random scene")
     assert session.scene == random_scene(3)
+    assert session.controls.scene_seed.value == 4
+    _press(client, session, session.controls.buttons["Random scene"], "random scene")
+    assert session.scene == random_scene(4)
 
 
 def test_compare_ab_overlays_both_paths_and_tabulates_both_runs(tab):

@@ -23,6 +23,7 @@ COMMANDS = (
     ("bench", "workbench.cli.bench_cmd"),
     ("scene", "workbench.cli.scene_cmd"),
     ("record", "workbench.cli.record_cmd"),
+    ("replay", "workbench.cli.replay_cmd"),
 )
 
 EXIT_OK, EXIT_FAILED, EXIT_INVALID = 0, 1, 2

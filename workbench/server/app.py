@@ -33,6 +33,23 @@ log = logging.getLogger(__name__)
 
 DEFAULT_SCENE_SEED = 1
 
+# What started a plan (Timing.reason) as the runs table names it.
+CAUSES = {
+    "button": "Plan",
+    "drag": "drag",
+    "drag-end": "drag end",
+    "demo": "tour",
+}
+
+
+def _contact_text(contact: Any) -> str:
+    """' (first contact: link / obstacle at t = ...)' of stats["true_world_contact"], or ''."""
+    if not isinstance(contact, dict):
+        return ""
+    t = contact.get("t")
+    at = f" at t = {float(t):.2f}" if isinstance(t, int | float) else ""
+    return f" (first contact: {contact.get('link')} / {contact.get('obstacle')}{at})"
+
 
 @dataclass
 class Timing:
@@ -109,6 +126,7 @@ class Session:
         self.ab: list[backend.Outcome] = []  # the last A/B comparison (A, B)
         self.exported: list[Path] = []  # files the last Save scene / Export / Record wrote
         self._perceived: tuple[Any, int, np.ndarray, np.ndarray] | None = None
+        self.tour_state: Any = None  # workbench.server.tour.TourState of the running tour
         from workbench.server.playback import Playback
 
         self.playback = Playback(self)
@@ -129,14 +147,24 @@ class Session:
         b["Pick"].on_click(lambda _e: self.run_pick())
         b["Demo"].on_click(lambda _e: self.demo())
         b["Compare A/B"].on_click(lambda _e: self.compare_ab())
+        b["Reset view"].on_click(lambda _e: self.frame_view(include_path=True))
         c.upload.on_upload(lambda _e: self.load_upload(c.upload.value.name, c.upload.value.content))
         c.show_tree.on_update(lambda _e: self._set_tree_visible(c.show_tree.value))
+        c.show_ellipsoid.on_update(
+            lambda _e: self.view.set_overlay_visible("ellipsoid", c.show_ellipsoid.value)
+        )
+        c.show_shell.on_update(
+            lambda _e: self.view.set_overlay_visible("shell", c.show_shell.value)
+        )
         c.show_perceived.on_update(lambda _e: self.toggle_perceived(c.show_perceived.value))
         c.collision_geometry.on_update(
             lambda _e: self.view.set_geometry(c.collision_geometry.value)
         )
         for s in c.joints:
             s.on_update(lambda _e: self._start_changed())
+        from workbench.server import tour
+
+        tour.wire(self)
 
     def _set_tree_visible(self, visible: bool) -> None:
         if self.view.tree is not None:
@@ -183,14 +211,13 @@ class Session:
                 c.set_start_configuration(np.asarray(scene.robot.start, float))
                 step = c.sliders["step"]
                 step.min, step.max, step.step, step.value = 0.02, 1.0, 0.01, 0.2
-                self._set_camera_view(np.asarray(scene.target.center, float))
             else:
                 s = backend.point_step(scene)
                 step = c.sliders["step"]
                 step.min, step.max, step.step = s / 10, s * 5, s / 20
                 step.value = s
-                self.client.camera.position = (1.0, -1.6, 2.4) if scene.dim == 2 else (3, -2, 2.5)
-                self.client.camera.look_at = (1.0, 1.0, 0.0) if scene.dim == 2 else (1, 1, 1)
+            self.frame_view()
+            c.show_message("")
             c.set_status("idle")
             c.stats.content = "no run yet"
             c.compare.content = ""
@@ -198,10 +225,21 @@ class Session:
         if announce:
             self.controls.show_message(f"loaded scene {scene.name!r}")
 
-    def _set_camera_view(self, target: np.ndarray) -> None:
-        mid = target / 2
-        self.client.camera.position = tuple(mid + np.array([0.9, -0.9, 0.6]))
-        self.client.camera.look_at = tuple(mid + np.array([0, 0, 0.15]))
+    def frame_view(self, *, include_path: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """Point the browser's camera at the arm and the target (and the last path, for Reset
+        view) from the side of the base -> target line; returns (position, look_at)."""
+        from workbench.server.framing import frame_points, point_scene_view
+
+        if isinstance(self.scene, Scene):
+            pts = self.view.points_of_interest(include_path=include_path)
+            position, look_at = frame_points(
+                pts, np.asarray(self.scene.robot.base_position, float), self.scene.target.center
+            )
+        else:
+            position, look_at = point_scene_view(self.scene.dim)
+        self.client.camera.look_at = tuple(look_at)
+        self.client.camera.position = tuple(position)
+        return position, look_at
 
     def load_upload(self, name: str, content: bytes) -> bool:
         """A scene file from the page; a bad one shows the error and keeps the old scene."""
@@ -218,13 +256,16 @@ class Session:
     def random_scene(self) -> None:
         from workbench.scene import random_scene
 
-        seed = int(self.controls.seed.value)
+        # The scene seed, not the planner's: each press shows the next seed's scene.
+        seed = int(self.controls.scene_seed.value)
+        self.controls.scene_seed.value = seed + 1
 
         def work(token: CancelToken) -> None:
-            self.controls.set_status("generating", f"random scene, seed {seed}")
+            self.controls.set_status("generating", f"random scene, scene seed {seed}")
             scene = random_scene(seed)
             if not token.cancelled:
                 self.set_scene(scene)
+                self.controls.show_message(f"random scene from scene seed {seed}")
 
         self.jobs.submit(work, label="random scene")
 
@@ -342,9 +383,18 @@ class Session:
         try:
             validate_scene(candidate)
         except ValueError as exc:
-            self.controls.show_message(f"fruit not moved: {exc}")
-            self.view.set_ghost(self.view.robot and np.asarray(self.scene.robot.start), ok=False)
-            if final and self.gizmo is not None and self._last_good_target is not None:
+            if not final:  # while dragging: the red ghost says "not here"
+                self.controls.show_message(f"fruit not moved: {exc}")
+                self.view.set_ghost(np.asarray(self.scene.robot.start, float), ok=False)
+                return None
+            # The drag ended somewhere invalid: the fruit goes back, and so does the page (the
+            # green ghost of the last plan, no stale red one), saying what happened.
+            self.controls.show_message(
+                f"fruit not moved: {exc}; it is back where it was, with its last plan"
+            )
+            o = self.outcome
+            self.view.set_ghost(o.goal if o is not None and o.success else None, ok=True)
+            if self.gizmo is not None and self._last_good_target is not None:
                 self.gizmo.position = self._last_good_target
             return None
         self.controls.show_message("")
@@ -415,6 +465,17 @@ class Session:
 
         return self.jobs.submit(work, label=f"plan ({reason})")
 
+    def plan_now(
+        self, token: CancelToken, planner: str, params: dict[str, Any], reason: str
+    ) -> backend.Outcome | None:
+        """Plan on the calling (job) thread with the panel's seed and world (the tour)."""
+        c = self.controls
+        timing = Timing(reason, time.perf_counter())
+        self.timings.append(timing)
+        seed, world = int(c.seed.value), c.world.value
+        self.plan_params = dict(params, planner=planner, seed=seed, world=world)
+        return self._plan_job(token, self.scene, planner, seed, world, params, timing, None)
+
     def _plan_job(self, token, scene, planner, seed, world, params, timing, on_done):
         c = self.controls
         view = self.view
@@ -446,19 +507,30 @@ class Session:
             return None
         if token.cancelled or out.status == "cancelled":
             return None
-        self._draw_outcome(out, scene, params)
+        self._draw_outcome(out, scene, params, timing.reason)
         timing.drawn = time.perf_counter()
         if world == "perceived" and isinstance(scene, Scene) and scene is self.scene:
             seen = self.perceived_world()  # the cloud and octree this plan checked against
             if seen is not None:
-                view.draw_perceived(*seen, visible=c.show_perceived.value)
+                # What the planner planned against is shown by default, the true scene faint
+                # beside it, so the user sees what the camera missed (issue 14, item 12).
+                with self.client.atomic():
+                    view.draw_perceived(*seen, visible=True)
+                    c.show_perceived.value = True  # after drawing: the toggle only shows it
+                    view.set_true_world_faint(True)
+                    view.highlight_true_contact(out)
+                if out.stats.get("true_world_valid") is False:
+                    c.show_message(
+                        "WARNING: this path is free in the perceived world but hits the true "
+                        "scene" + _contact_text(out.stats.get("true_world_contact"))
+                    )
         timing.status = out.status
         self.outcome = out
         if on_done is not None:
             on_done(out)
         return out
 
-    def _draw_outcome(self, out: backend.Outcome, scene, params) -> None:
+    def _draw_outcome(self, out: backend.Outcome, scene, params, reason: str = "button") -> None:
         c, view = self.controls, self.view
         with self.client.atomic():
             if out.tree is not None:
@@ -504,16 +576,30 @@ class Session:
                 detail = "the iteration budget ran out before the tree reached X_end" + (
                     f" (shared by {tries} X_end candidates)" if tries > 1 else ""
                 )
+            if out.world == "true":
+                view.set_true_world_faint(False)
+            if out.stats.get("true_world_valid") is False:
+                detail = (detail + "; " if detail else "") + (
+                    "WARNING: the path is free in the perceived world but hits the true scene"
+                    + _contact_text(out.stats.get("true_world_contact"))
+                )
             c.set_status(out.status, detail)
-            c.set_stats(out.stats_rows())
+            cause = CAUSES.get(reason, reason)
+            c.set_stats(out.stats_groups(), caption=f"last run: {cause}, {out.world} world")
+            from workbench.server.controls import changed_options
+
             self.runs.append(
                 {
+                    "n": len(self.runs) + 1,
+                    "cause": cause,
+                    "changed": changed_options(out.params),
                     "planner": out.planner,
                     "seed": out.seed,
                     "status": out.status,
                     "time_s": float(out.stats.get("planning_time_s", float("nan"))),
                     "nodes": out.stats.get("tree_nodes", 0),
                     "cost": float(out.stats.get("path_cost_rad", float("nan"))),
+                    "unit": out.cost_unit,
                 }
             )
             c.set_comparison(self.runs)
@@ -592,7 +678,7 @@ class Session:
     def record(self) -> Job | None:
         from workbench.server import recording
 
-        return recording.start(self)
+        return recording.start(self, file_name=f"{_slug(self.scene.name or 'run')}.viser")
 
     def demo(self) -> Job | None:
         from workbench.server import tour
@@ -634,6 +720,9 @@ class Workbench:
         with self._cv:
             self.sessions[client.client_id] = session
             self._cv.notify_all()
+        from workbench.server.notices import hide_software_webgl_notice
+
+        hide_software_webgl_notice(client)
         if self.demo_on_connect:
             session.demo()
 

@@ -42,6 +42,7 @@ class Outcome:
     colliding_links: list[tuple[str, str]] = field(default_factory=list)
     world: str = "true"
     trajectory: np.ndarray | None = None  # (k, 7): t, q after time parameterisation (arm)
+    cost_unit: str = "rad"  # path costs: rad for the arm, the scene's units for point scenes
 
     @property
     def success(self) -> bool:
@@ -83,26 +84,81 @@ class Outcome:
                 w.writerow([stage, i, *(f"{v:.6f}" for v in row)])
         return out.getvalue()
 
+    def stats_groups(self) -> list[tuple[str, dict[str, Any]]]:
+        """The run's statistics for the page, grouped (run, time, search, path, checks), every
+        time and cost with its unit in the label; keys a run lacks are left out."""
+        s, u = self.stats, self.cost_unit
+
+        def pick(pairs, scale: dict[str, float] | None = None) -> dict[str, Any]:
+            out = {}
+            for key, label in pairs:
+                if key in s:
+                    v = s[key]
+                    if scale and key in scale and isinstance(v, int | float):
+                        v = float(v) * scale[key]
+                    out[label] = v
+            return out
+
+        ms = {"planning_time_s": 1e3, "smoothing_time_s": 1e3}
+        groups = [
+            ("run", {"status": self.status, "planner": self.planner, "seed": self.seed}),
+            (
+                "time",
+                pick(
+                    (("planning_time_s", "planning (ms)"), ("smoothing_time_s", "smoothing (ms)")),
+                    ms,
+                ),
+            ),
+            (
+                "search",
+                pick(
+                    (
+                        ("iterations", "iterations"),
+                        ("samples", "samples"),
+                        ("tree_nodes", "tree nodes"),
+                        ("collision_checks", "collision checks"),
+                        ("collided_samples", "colliding samples"),
+                        ("density_rejected", "density rejected"),
+                        ("endpoint_tries", "X_end candidates tried"),
+                    )
+                ),
+            ),
+            (
+                "path",
+                {
+                    **({"raw nodes": len(self.path)} if len(self.path) else {}),
+                    **pick((("raw_path_cost_rad", f"raw cost ({u})"),)),
+                    **({"shortcut nodes": len(self.shortcut_path)} if len(self.path) else {}),
+                    **pick(
+                        (
+                            ("shortcut_path_cost_rad", f"shortcut cost ({u})"),
+                            ("path_cost_rad", f"smoothed cost ({u})"),
+                            ("smoothing_fell_back", "B-spline fell back"),
+                        )
+                    ),
+                },
+            ),
+            (
+                "checks",
+                pick(
+                    (
+                        ("checker", "collision checker"),
+                        ("true_world_valid", "valid in the true scene"),
+                    )
+                ),
+            ),
+        ]
+        contact = s.get("true_world_contact")
+        if isinstance(contact, dict):
+            groups[-1][1]["first true contact"] = (
+                f"{contact.get('link')} / {contact.get('obstacle')} at t = "
+                f"{float(contact.get('t', float('nan'))):.2f}"
+            )
+        return [(name, rows) for name, rows in groups if rows]
+
     def stats_rows(self) -> dict[str, Any]:
-        s = self.stats
-        rows = {"status": self.status, "planner": self.planner, "seed": self.seed}
-        for key, label in (
-            ("planning_time_s", "planning time (s)"),
-            ("smoothing_time_s", "smoothing time (s)"),
-            ("samples", "samples"),
-            ("endpoint_tries", "X_end candidates tried"),
-            ("tree_nodes", "tree nodes"),
-            ("collision_checks", "collision checks"),
-            ("collided_samples", "colliding samples"),
-            ("density_rejected", "density rejected"),
-            ("raw_path_cost_rad", "raw cost"),
-            ("shortcut_path_cost_rad", "shortcut cost"),
-            ("path_cost_rad", "smoothed cost"),
-            ("smoothing_fell_back", "smoothing fell back"),
-        ):
-            if key in s:
-                rows[label] = s[key]
-        return rows
+        """`stats_groups` flattened (the A/B table's rows)."""
+        return {k: v for _name, rows in self.stats_groups() for k, v in rows.items()}
 
 
 def validate_params(planner: str, params: dict[str, Any]) -> None:
@@ -206,6 +262,7 @@ def _run_points(ps, planner, seed, params, callback, callback_every) -> Outcome:
         smoothed_path=res.shortcut_path,
         stats=stats,
         tree=res.raw.tree,
+        cost_unit=ps.units,
     )
 
 

@@ -21,6 +21,8 @@ from typing import Any
 import numpy as np
 import viser
 
+from workbench.server.palette import legend_html
+
 PLANNER_NAMES = ("irrt", "rrt", "rrt-connect", "rrt-star", "rrt-star-connect", "informed-rrt-star")
 JOINT_LABELS = ("q1 base", "q2 shoulder", "q3 elbow", "q4 wrist 1", "q5 wrist 2", "q6 wrist 3")
 
@@ -74,6 +76,8 @@ ACTIONS = (
     "Record",
     "Demo",
 )
+TOUR_BUTTONS = ("Back", "Pause tour", "Next")
+RESULTS_WIDTH_PX = 330
 
 
 class Controls:
@@ -103,26 +107,52 @@ class Controls:
             self.buttons: dict[str, viser.GuiButtonHandle] = {
                 name: gui.add_button(name) for name in ACTIONS
             }
+            # Random scene draws from its own seed (advanced on each press), not the planner's.
+            self.scene_seed = gui.add_number("scene seed", 1, min=0, max=2**31 - 1, step=1)
             self.upload = gui.add_upload_button("Load scene", mime_type="*/*")
+        # The tour's own controls, shown while it runs (workbench.server.tour).
+        self.tour_folder = gui.add_folder("Tour", visible=False)
+        with self.tour_folder:
+            self.tour_buttons: dict[str, viser.GuiButtonHandle] = {
+                name: gui.add_button(name) for name in TOUR_BUTTONS
+            }
         with gui.add_folder("A/B comparison", expand_by_default=False):
             self.planner_a = gui.add_dropdown("planner A", PLANNER_NAMES, initial_value="rrt")
             self.planner_b = gui.add_dropdown("planner B", PLANNER_NAMES, initial_value="irrt")
             self.buttons["Compare A/B"] = gui.add_button("Compare A/B")
-            self.ab_table = gui.add_markdown("")
-        with gui.add_folder("View"):
-            self.show_tree = gui.add_checkbox("show tree", True)
-            self.show_perceived = gui.add_checkbox("show perceived world", False)
+        with gui.add_folder("Show"):  # short labels: a long one wraps in the label column
+            self.show_tree = gui.add_checkbox("tree", True)
+            self.show_ellipsoid = gui.add_checkbox("ellipsoid", True)
+            self.show_shell = gui.add_checkbox("X_end shell", True)
+            self.show_perceived = gui.add_checkbox("perceived world", False)
             self.collision_geometry = gui.add_checkbox("collision geometry", False)
             self.live_replan = gui.add_checkbox("replan on drag", True)
-        with gui.add_folder("Stats"):
-            self.stats = gui.add_markdown("no run yet")
-            self.compare = gui.add_markdown("")
+            self.buttons["Reset view"] = gui.add_button("Reset view")
         with gui.add_folder("Start configuration", expand_by_default=False):
             self.joints = [
-                gui.add_slider(f"{label} (deg)", -360.0, 360.0, 1.0, 0.0)
+                gui.add_slider(f"{label} (deg)", -360.0, 360.0, 0.1, 0.0)
                 for label in JOINT_LABELS[:dof]
             ]
             self.camera_readout = gui.add_markdown("")
+        # The exact start (rad) the sliders were last set to, and the slider values that show
+        # it: a joint whose slider still reads its shown value keeps the exact value (the
+        # sliders round to 0.1 degree; Save scene must not move the start).
+        self._start_exact = np.zeros(dof)
+        self._start_shown: list[float] = [0.0] * dof
+        # Results where the eye is: a panel docked on the left of the 3-D view with the
+        # legend, the run's statistics and the comparison tables.
+        self.results_panel = gui.add_panel()
+        with self.results_panel.add_tab("Results"):
+            with gui.add_folder("Legend"):
+                self.legend = gui.add_html(legend_html())
+            with gui.add_folder("Stats"):
+                self.stats = gui.add_markdown("no run yet")
+            with gui.add_folder("Runs on this scene"):
+                self.compare = gui.add_markdown("")
+            with gui.add_folder("A/B statistics", expand_by_default=True):
+                self.ab_table = gui.add_markdown("")
+        self.results_panel.dock_left()
+        self.results_panel.set_width(RESULTS_WIDTH_PX)
         self._busy_widgets: list[Any] = [
             *self.buttons.values(),
             self.upload,
@@ -131,8 +161,10 @@ class Controls:
             self.endpoint_mode,
             self.planner_a,
             self.planner_b,
+            self.scene_seed,
             *self.joints,
         ]
+        self._never_busy = [self.buttons["Plan"], self.buttons["Reset view"]]
 
     # -- reading ----------------------------------------------------------------------------
     def params(self, planner: str | None = None) -> dict[str, Any]:
@@ -150,19 +182,27 @@ class Controls:
         return out
 
     def start_configuration(self) -> np.ndarray:
-        """(6,) rad from the joint sliders (degrees)."""
-        return np.radians([float(s.value) for s in self.joints])
+        """(6,) rad: the exact start for joints whose slider was not moved since it was set,
+        the slider's value (degrees) for the others."""
+        q = np.array(self._start_exact, float)
+        for i, (s, shown) in enumerate(zip(self.joints, self._start_shown, strict=True)):
+            if float(s.value) != shown:
+                q[i] = math.radians(float(s.value))
+        return q
 
     def set_start_configuration(self, q: np.ndarray) -> None:
-        for s, v in zip(self.joints, np.degrees(np.asarray(q, float)), strict=False):
-            s.value = float(round(v, 1))
+        """Show the start q (rad) on the sliders (rounded to 0.1 degree) and keep it exactly."""
+        self._start_exact = np.array(q, float)
+        self._start_shown = [float(round(v, 1)) for v in np.degrees(self._start_exact)]
+        for s, v in zip(self.joints, self._start_shown, strict=False):
+            s.value = v
 
     # -- writing ----------------------------------------------------------------------------
     def set_busy(self, busy: bool) -> None:
         """Disable the actions while a job runs (one job per client); `Plan` stays enabled so
         that a new request can supersede the running one (latest wins)."""
         for w in self._busy_widgets:
-            w.disabled = busy and w is not self.buttons["Plan"]
+            w.disabled = busy and not any(w is k for k in self._never_busy)
         self.progress.visible = busy
         if not busy:
             self.progress.value = 0.0
@@ -174,39 +214,65 @@ class Controls:
         """A visible message for bad input (kept until the next one or a clear)."""
         self.message.content = f"**{text}**" if text else ""
 
-    def set_stats(self, rows: dict[str, Any]) -> None:
-        lines = ["| | |", "|---|---|"]
-        for key, value in rows.items():
-            if isinstance(value, float):
-                value = "nan" if math.isnan(value) else f"{value:.4g}"
-            lines.append(f"| {key} | {value} |")
+    def set_stats(
+        self, rows: dict[str, Any] | list[tuple[str, dict[str, Any]]], caption: str = ""
+    ) -> None:
+        """The Stats table: flat rows, or groups of rows (a bold header row per group), and a
+        caption line above it (e.g. the run's cause)."""
+        groups = [("", rows)] if isinstance(rows, dict) else rows
+        lines = ([caption, ""] if caption else []) + ["| | |", "|---|---|"]
+        for name, group in groups:
+            if name:
+                lines.append(f"| **{name}** | |")
+            for key, value in group.items():
+                lines.append(f"| {key} | {_fmt(value)} |")
         self.stats.content = "\n".join(lines)
 
     def set_ab_table(self, a: dict[str, Any], b: dict[str, Any]) -> None:
         """Planner A's and B's statistics side by side (rows: every key either run has)."""
         keys = list(dict.fromkeys([*a, *b]))
-
-        def fmt(v: Any) -> str:
-            if isinstance(v, float):
-                return "nan" if math.isnan(v) else f"{v:.4g}"
-            return "" if v is None else str(v)
-
+        fmt = _fmt
         lines = ["| | A | B |", "|---|---|---|"]
         lines += [f"| {k} | {fmt(a.get(k))} | {fmt(b.get(k))} |" for k in keys]
         self.ab_table.content = "\n".join(lines)
 
     def set_comparison(self, runs: list[dict[str, Any]]) -> None:
-        """A small table of the runs made on the current scene (one row per planner/seed)."""
-        if len(runs) < 2:
+        """The runs made on the current scene, newest last, each labelled with its cause (the
+        Plan button, a drag, the tour, ...) and the options it changed from the defaults."""
+        if not runs:
             self.compare.content = ""
             return
         lines = [
-            "| planner | seed | status | time (s) | nodes | cost (rad) |",
-            "|---|---|---|---|---|---|",
+            "| # | run (cause: planner, seed, options) | status | time (ms) | cost |",
+            "|---|---|---|---|---|",
         ]
-        for r in runs[-6:]:
+        for r in runs[-8:]:
+            label = f"{r['cause']}: {r['planner']}, seed {r['seed']}"
+            if r.get("changed"):
+                label += ", " + r["changed"]
             lines.append(
-                f"| {r['planner']} | {r['seed']} | {r['status']} | {r['time_s']:.3f} "
-                f"| {r['nodes']} | {r['cost']:.3f} |"
+                f"| {r['n']} | {label} | {r['status']} | {1e3 * r['time_s']:.0f} "
+                f"| {_fmt(r['cost'])} {r.get('unit', 'rad')} |"
             )
         self.compare.content = "\n".join(lines)
+
+
+def changed_options(params: dict[str, Any]) -> str:
+    """The options in params that differ from the panel's defaults, e.g. "gamma 0.2"."""
+    defaults: dict[str, Any] = {s.param: s.initial for s in SLIDERS}
+    defaults.update({param: True for _label, param in COMPONENTS})
+    defaults.update(max_iterations=20000, try_direct=False, orientation="look-at")
+    out = []
+    for key, value in params.items():
+        if key in defaults and value != defaults[key]:
+            out.append(f"{key} {_fmt(value) if isinstance(value, float) else value}")
+    return ", ".join(out)
+
+
+def _fmt(v: Any) -> str:
+    """A table cell: floats to 4 significant digits, None blank, booleans yes / no."""
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        return "nan" if math.isnan(v) else f"{v:.4g}"
+    return "" if v is None else str(v)

@@ -22,15 +22,34 @@ from workbench.server.view_layer import ViewLayer
 from workbench.server.view_shapes import (
     PATH_DRAW_STEP,
     _polyline,
-    _sphere,
     ellipse_loop,
     ellipsoid_mesh,
+    ring_segments,
     wxyz_of,
 )
 
 
 class OverlayLayer(ViewLayer):
     """Paths and overlays of the last run in a `SceneView`."""
+
+    # Overlays the user can hide (View folder): group name -> the handle keys it covers.
+    GROUPS = {
+        "ellipsoid": ("ellipsoid", "foci", "ellipsoid_label"),
+        "shell": ("shell", "shell_label"),
+    }
+
+    def _shown(self, group: str) -> bool:
+        return getattr(self, "_hidden", set()).isdisjoint({group})
+
+    def set_overlay_visible(self, group: str, visible: bool) -> None:
+        """Show or hide an overlay group ("ellipsoid" or "shell"), now and for later runs."""
+        with self._lock:
+            hidden = getattr(self, "_hidden", set())
+            (hidden.discard if visible else hidden.add)(group)
+            self._hidden = hidden
+            for key in self.GROUPS[group]:
+                if key in self.handles:
+                    self.handles[key].visible = visible
 
     def draw_ellipsoid(self, x_start: np.ndarray, x_end: np.ndarray, gamma: float) -> None:
         """The sampling ellipsoid with foci X_start, X_end (configurations).
@@ -40,6 +59,7 @@ class OverlayLayer(ViewLayer):
         projection (the joint-space ellipsoid is 6-D and has no 3-D picture).
         """
         with self._lock:
+            shown = self._shown("ellipsoid")
             f = self.to_view(np.array([x_start, x_end]))
             if self.kind == "points" and self.point_map is not None and self.point_map[2] == 2:
                 self._put(
@@ -50,6 +70,7 @@ class OverlayLayer(ViewLayer):
                         np.array(ELLIPSOID, np.uint8),
                         thickness=3,
                         thickness_units="screen",
+                        visible=shown,
                     ),
                 )
             else:
@@ -58,8 +79,9 @@ class OverlayLayer(ViewLayer):
                     "/plan/ellipsoid",
                     ellipsoid_mesh(f[0], f[1], gamma),
                     ELLIPSOID,
-                    opacity=0.25,
+                    opacity=0.3,
                     side="double",
+                    visible=shown,
                 )
             self._put(
                 "foci",
@@ -70,19 +92,23 @@ class OverlayLayer(ViewLayer):
                     point_size=0.03,
                     point_shape="circle",
                     precision="float32",
+                    visible=shown,
                 ),
             )
             text = (
-                f"sampling ellipsoid (gamma={gamma:g})"
+                f"sampling ellipsoid, gamma {gamma:g}"
                 if self.kind == "points"
-                else f"projection of the C-space ellipsoid (gamma={gamma:g})"
+                else f"sampling ellipsoid (workspace projection), gamma {gamma:g}"
             )
+            # The label sits on the ellipsoid's top, not in its middle where the shell is.
+            c = float(np.linalg.norm(f[1] - f[0])) / 2
             self._put(
                 "ellipsoid_label",
                 self.scene.add_label(
                     "/plan/ellipsoid_label",
                     text,
-                    position=(f[0] + f[1]) / 2 + np.array([0, 0, 0.05]),
+                    position=(f[0] + f[1]) / 2 + np.array([0, 0, gamma * c + 0.03]),
+                    visible=shown,
                 ),
             )
 
@@ -93,28 +119,40 @@ class OverlayLayer(ViewLayer):
         r_min: float | None,
         r_max: float | None,
     ) -> None:
-        """The X_end shell (R_min, R_max) around the fruit and the chosen camera pose X_end."""
+        """The X_end shell (R_min, R_max) around the fruit, as a horizontal and a vertical ring
+        per radius (thin lines: a wireframe sphere hid everything inside it), labelled, and
+        the chosen camera pose X_end."""
         with self._lock:
-            for key in ("shell_min", "shell_max", "x_end"):
-                old = self.handles.pop(key, None)
-                if old is not None:
-                    old.remove()
+            for key in ("shell", "shell_label", "x_end"):
+                self._drop(key)
             if center is not None and r_min is not None and r_max is not None:
-                self._mesh(
-                    "shell_min",
-                    "/plan/shell_min",
-                    _sphere(center, r_min, 3),
-                    SHELL_MIN,
-                    wireframe=True,
-                    opacity=0.35,
+                shown = self._shown("shell")
+                c = np.asarray(center, float)
+                segs, colors = [], []
+                for r, rgb in ((r_min, SHELL_MIN), (r_max, SHELL_MAX)):
+                    for normal in ((0, 0, 1), (1, 0, 0), (0, 1, 0)):
+                        ring = ring_segments(c, r, normal)
+                        segs.append(ring)
+                        colors.append(np.tile(np.array(rgb, np.uint8), (len(ring), 2, 1)))
+                self._put(
+                    "shell",
+                    self.scene.add_line_segments(
+                        "/plan/shell",
+                        np.concatenate(segs).astype(np.float32),
+                        np.concatenate(colors),
+                        thickness=1.5,
+                        thickness_units="screen",
+                        visible=shown,
+                    ),
                 )
-                self._mesh(
-                    "shell_max",
-                    "/plan/shell_max",
-                    _sphere(center, r_max, 3),
-                    SHELL_MAX,
-                    wireframe=True,
-                    opacity=0.25,
+                self._put(
+                    "shell_label",
+                    self.scene.add_label(
+                        "/plan/shell_label",
+                        f"X_end shell: R_min {r_min:.2f} m, R_max {r_max:.2f} m",
+                        position=c + np.array([0, 0, r_max + 0.02]),
+                        visible=shown,
+                    ),
                 )
             if oMcam_end is not None:
                 T = np.asarray(oMcam_end, float)
@@ -133,9 +171,7 @@ class OverlayLayer(ViewLayer):
         """Draw a configuration path (n, d) as the polyline its view point sweeps. Returns the
         number of segments drawn (0 removes the node)."""
         with self._lock:
-            old = self.handles.pop(key, None)
-            if old is not None:
-                old.remove()
+            self._drop(key)
             if path is None or len(path) < 2:
                 return 0
             path = np.asarray(path, float)
@@ -177,7 +213,7 @@ class OverlayLayer(ViewLayer):
         """Remove the tree and every path and overlay of the last run."""
         with self._lock:
             for key in [k for k in self.handles if k in _PLAN_KEYS]:
-                self.handles.pop(key).remove()
+                self._drop(key)
             self.highlight_collision(None, [])
             if self.tree is not None:
                 self.tree.clear()
@@ -188,9 +224,7 @@ class OverlayLayer(ViewLayer):
     def draw_camera_path(self, qs: np.ndarray | None, color=CAMERA_PATH) -> int:
         """The camera's path over a timeline of configurations qs (n, 6) as one polyline."""
         with self._lock:
-            old = self.handles.pop("camera_trail", None)
-            if old is not None:
-                old.remove()
+            self._drop("camera_trail")
             if qs is None or len(qs) < 2 or self.kind != "arm":
                 return 0
             seg = _polyline(self.camera_positions(qs))
@@ -216,9 +250,7 @@ class OverlayLayer(ViewLayer):
                 ("ab_b", label_b, path_b, AB_B),
             ):
                 counts.append(self.draw_path(key, path, color))
-                old = self.handles.pop(f"{key}_label", None)
-                if old is not None:
-                    old.remove()
+                self._drop(f"{key}_label")
                 if counts[-1]:
                     p = np.asarray(path, float)
                     mid = self.to_view(p[len(p) // 2][None, :])[0]
@@ -233,8 +265,8 @@ _PLAN_KEYS = {
     "ellipsoid",
     "foci",
     "ellipsoid_label",
-    "shell_min",
-    "shell_max",
+    "shell",
+    "shell_label",
     "x_end",
     "raw",
     "shortcut",

@@ -1,5 +1,6 @@
 """Replays (.viser files) of a planning and servo run, for teaching: they play in viser's
-single-file client without a server (`viser/client/build/index.html?playbackPath=FILE.viser`).
+single-file client without a planning server; `workbench replay FILE.viser` serves that client
+and the file and prints the URL (`workbench.server.replay`).
 
 viser's serializer records the server-wide scene, while workbench tabs draw into their own
 client scope; so a recording draws the run again on a private loopback server of its own with
@@ -9,6 +10,8 @@ the arm follows the smoothed path, then servos).
 
 from __future__ import annotations
 
+import contextlib
+import io
 import logging
 import socket
 from dataclasses import dataclass
@@ -36,6 +39,14 @@ class Recording:
     nbytes: int
 
 
+@contextlib.contextmanager
+def _quiet():
+    """Swallow what viser prints to stdout (its "viser" URL banner and "Server stopped") for
+    the private recording server: the user never connects to it, so its URL only misleads."""
+    with contextlib.redirect_stdout(io.StringIO()):
+        yield
+
+
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -56,7 +67,8 @@ def record_bytes(
 
     params = dict(params or {})
     backend.validate_params(planner, {k: v for k, v in params.items() if k != "orientation"})
-    server = viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False)
+    with _quiet():  # viser prints a banner for every server, even with verbose=False
+        server = viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False)
     try:
         view = SceneView(server)
         view.show_scene(scene)
@@ -113,7 +125,8 @@ def record_bytes(
         ser.insert_sleep(2.0)
         data = ser.serialize()
     finally:
-        server.stop()
+        with _quiet():
+            server.stop()
     return data, Recording(out.status, servo_status, len(data))
 
 
@@ -135,15 +148,7 @@ def _record_servo(view: SceneView, ser, scene: Scene, out, seed: int) -> str:
     for k, q in enumerate(qs):
         view.set_robot(q)
         ser.insert_sleep(float(t[k + 1] - t[k]) if k + 1 < len(t) else FRAME_S)
-    from workbench.server.scene_view import _polyline
-
-    view.scene.add_line_segments(
-        "/plan/camera_trail",
-        _polyline(view.camera_positions(qs)),
-        np.array((255, 60, 0), np.uint8),
-        thickness=3,
-        thickness_units="screen",
-    )
+    view.draw_camera_path(qs)
     return res.status.value
 
 
@@ -153,9 +158,10 @@ def record_file(scene: Scene | PointScene, path: str | Path, **kw: Any) -> Recor
     return summary
 
 
-def start(session):
+def start(session, file_name: str):
     """The `Record` button: record the session's scene with its current options, write the
-    .viser file to the output directory and send it to the browser as a download."""
+    .viser file `file_name` to the output directory and send it to the browser as a download.
+    The session is passed in (this module imports nothing of `workbench.server.app`)."""
     scene = session.scene
     planner, seed, world, params = session.current_request()
 
@@ -169,13 +175,10 @@ def start(session):
             return
         if token.cancelled:
             return
-        from workbench.server.app import _slug
-
-        name = f"{_slug(scene.name or 'run')}.viser"
-        (path,) = session._write_out([(name, data)])
+        (path,) = session._write_out([(file_name, data)])
         session.controls.show_message(
             f"recorded {path} ({rec.nbytes / 1e6:.1f} MB, also sent as a download); play it "
-            "in viser's client: index.html?playbackPath=" + name
+            f"with: workbench replay {path}"
         )
         session.controls.set_status(rec.status)
 

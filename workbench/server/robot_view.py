@@ -13,6 +13,7 @@ import viser.extras
 
 from workbench.robot import CAMERA, UR3, URDF_PATH, pose_from_xyz_rpy
 from workbench.scene.model import Scene
+from workbench.server.palette import COLLIDING_LINK, GHOST, GHOST_BAD
 from workbench.server.view_layer import ViewLayer
 from workbench.server.view_shapes import wxyz_of
 
@@ -41,9 +42,9 @@ class RobotLayer(ViewLayer):
         )
         for key, name, color in (
             ("robot", "/robot", None),
-            ("ghost", "/ghost", (90, 220, 120)),
-            ("ghost_bad", "/ghost_bad", (230, 40, 40)),
-            ("collide", "/collide", (230, 20, 20)),
+            ("ghost", "/ghost", GHOST),
+            ("ghost_bad", "/ghost_bad", GHOST_BAD),
+            ("collide", "/collide", COLLIDING_LINK),
         ):
             self._put(
                 f"{key}_root",
@@ -118,16 +119,20 @@ class RobotLayer(ViewLayer):
 
     # -- failures ----------------------------------------------------------------------
     def highlight_collision(
-        self, q: np.ndarray | None, pairs: Sequence[tuple[str, str]], *, on: str = "robot"
+        self,
+        q: np.ndarray | None,
+        pairs: Sequence[tuple[str, str]],
+        *,
+        on: str = "robot",
+        prefix: str = "collision",
     ) -> list[str]:
         """Paint the arm links that collide at q (6,) red and name each pair beside them.
-        `on`: which arm shows q ("robot" for a start in collision, "ghost_bad" for a goal).
-        Returns the highlighted link names; q None (or no pairs) clears the highlight."""
+        `on`: which arm shows q and hides its own copy of those links ("robot" for a start in
+        collision, "ghost_bad" for a goal, "none" for a moment along the path). Returns the
+        highlighted link names; q None (or no pairs) clears the highlight."""
         with self._lock:
             for key in ("collision_label",):
-                old = self.handles.pop(key, None)
-                if old is not None:
-                    old.remove()
+                self._drop(key)
             for urdf in (self.urdf, self.ghost_bad):
                 for m in getattr(urdf, "_meshes", []):
                     m.visible = True
@@ -141,13 +146,13 @@ class RobotLayer(ViewLayer):
             for m in self.collide._meshes:
                 m.visible = _mesh_link(m.name) in links
             collide.visible = True
-            source = self.urdf if on == "robot" else self.ghost_bad
-            for m in source._meshes:
+            source = {"robot": self.urdf, "ghost_bad": self.ghost_bad}.get(on)
+            for m in getattr(source, "_meshes", []):
                 if _mesh_link(m.name) in links:
                     m.visible = False
             assert self.robot is not None
             where = self.robot.frame_pose(np.asarray(q, float), links[0])[:3, 3]
-            text = "collision: " + "; ".join(f"{a} / {b}" for a, b in pairs)
+            text = f"{prefix}: " + "; ".join(f"{a} / {b}" for a, b in pairs)
             self._put(
                 "collision_label",
                 self.scene.add_label("/plan/collision_label", text, position=where + (0, 0, 0.08)),

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 import viser
 
-from workbench.robot import UR3
+from workbench.robot import CAMERA, LINK_NAMES, UR3
 from workbench.scene.model import PointScene, Scene
 from workbench.server.overlay_view import OverlayLayer
 from workbench.server.palette import RAW_PATH, SHORTCUT_PATH, SMOOTHED_PATH
@@ -74,20 +74,16 @@ class SceneView(RobotLayer, WorldLayer, TreeLayer, OverlayLayer):
     # -- whole-scene ----------------------------------------------------------------------
     def clear(self) -> None:
         with self._lock:
-            # The arms first: their root frames are in `handles`, and removing a root first
-            # would leave the URDF helpers removing nodes already gone.
-            for urdf in (self.urdf, self.ghost, self.ghost_bad, self.collide):
-                if urdf is not None:
-                    urdf.remove()
+            # Each arm goes with its root frame (in `handles`): removing the root removes every
+            # frame and mesh under it. `ViserUrdf.remove()` would remove those children one by
+            # one after their parents and log an "already removed" warning for each.
             self.urdf = self.ghost = self.ghost_bad = self.collide = None
             for h in self.handles.values():
-                try:
+                if not getattr(getattr(h, "_impl", None), "removed", False):
                     h.remove()
-                except Exception:  # a child removed with its parent already
-                    pass
             self.handles.clear()
             if self.tree is not None:
-                self.tree.clear()
+                self.tree.remove()
             self.tree = None
 
     def show_scene(self, scene: Scene | PointScene) -> None:
@@ -99,3 +95,75 @@ class SceneView(RobotLayer, WorldLayer, TreeLayer, OverlayLayer):
             else:
                 self._draw_arm_scene(scene)
             self.tree = TreeStream(self.scene)
+
+    # -- framing and the true-world check -------------------------------------------------
+    def points_of_interest(self, *, include_path: bool = False) -> np.ndarray:
+        """(n, 3) what the browser's camera should frame: the arm's links at its shown
+        configuration, the target, and (include_path) the drawn paths."""
+        with self._lock:
+            pts: list[np.ndarray] = []
+            if self.robot is not None and self.q is not None:
+                poses = self.robot.frame_poses(self.q, LINK_NAMES)
+                pts += [T[:3, 3] for T in poses.values()]
+                pts.append(self.robot.frame_pose(self.q, CAMERA)[:3, 3])
+            if "target" in self.handles:
+                v = np.asarray(self.handles["target"].vertices, float)
+                pts += [v.min(axis=0), v.max(axis=0)]
+            if include_path:
+                for key in ("smoothed", "shortcut", "raw", "ab_a", "ab_b"):
+                    if key in self.handles:
+                        pts += list(np.asarray(self.handles[key].points, float).reshape(-1, 3))
+            return np.array(pts, float).reshape(-1, 3)
+
+    def set_true_world_faint(self, faint: bool) -> None:
+        """Draw the true scene faint (planning in the perceived world: the voxels are what the
+        planner saw, the true geometry beside them shows what the camera missed)."""
+        with self._lock:
+            for key, opaque in TRUE_WORLD_OPACITY.items():
+                if key in self.handles:
+                    self.handles[key].opacity = FAINT_OPACITY if faint else opaque
+
+    def highlight_true_contact(self, out: Any) -> list[str]:
+        """Paint the link of the first contact with the true scene (stats
+        `true_world_contact` = {"link", "obstacle", "t"} of a perceived-world plan whose
+        `true_world_valid` is False) red at that moment of the path; an absent or unknown
+        report draws nothing. Returns the highlighted links."""
+        stats = getattr(out, "stats", {}) or {}
+        contact = stats.get("true_world_contact")
+        if stats.get("true_world_valid") is not False or not isinstance(contact, dict):
+            return []
+        q = contact_configuration(out, contact.get("t"))
+        if q is None or not contact.get("link"):
+            return []
+        pair = (str(contact["link"]), str(contact.get("obstacle", "true scene")))
+        return self.highlight_collision(q, [pair], on="none", prefix="first true-scene contact")
+
+
+# The true world's meshes and their normal opacities (None: opaque), for `set_true_world_faint`.
+TRUE_WORLD_OPACITY = {
+    "target": None,
+    "fruits": None,
+    "branches": None,
+    "boxes": None,
+    "leaves": 0.75,
+}
+FAINT_OPACITY = 0.25
+
+
+def contact_configuration(out: Any, t: Any) -> np.ndarray | None:
+    """The configuration at the contact's `t`: seconds along the timed trajectory when the run
+    has one and t lies in it, else a fraction in [0, 1] along the smoothed path (a path
+    parameter); None when t is not a number or outside both."""
+    if not isinstance(t, int | float) or not np.isfinite(t):
+        return None
+    traj = getattr(out, "trajectory", None)
+    if traj is not None and len(traj) >= 2 and traj[0, 0] <= t <= traj[-1, 0]:
+        return np.array([np.interp(t, traj[:, 0], traj[:, 1 + j]) for j in range(6)])
+    path = np.asarray(getattr(out, "smoothed_path", np.zeros((0, 6))), float)
+    if len(path) >= 1 and 0.0 <= t <= 1.0:
+        s = t * (len(path) - 1)
+        k = min(int(s), len(path) - 2) if len(path) > 1 else 0
+        if len(path) == 1:
+            return path[0]
+        return path[k] + (s - k) * (path[k + 1] - path[k])
+    return None

@@ -20,6 +20,9 @@ from workbench.scene.model import Scene
 log = logging.getLogger(__name__)
 
 IMAGE_WIDTH = 320  # the panel shows the camera image at half resolution
+PANEL_WIDTH_PX = 360
+PANEL_HEIGHT_PX = 640
+PLOT_HEIGHT_PX = 150
 
 
 def annotate(color_bgr: np.ndarray, detection: Any, camera) -> np.ndarray:
@@ -38,20 +41,23 @@ def annotate(color_bgr: np.ndarray, detection: Any, camera) -> np.ndarray:
 
 
 class ServoView:
-    """Widgets in the session's panel (a `Servo` folder): the camera image and the charts of a
-    servo history. The session's `Playback` moves through the frames and calls `on_frame`."""
+    """The `Camera` panel, floating at the bottom left of the 3-D view where the eye is (it
+    appears with the first Servo or Pick): the camera image and the charts of a servo history.
+    The session's `Playback` moves through the frames and calls `on_frame`."""
 
     def __init__(self, session) -> None:
         self.session = session
         gui = session.client.gui
         blank = np.zeros((240, IMAGE_WIDTH, 3), np.uint8)
-        with gui.add_folder("Servo"):
+        self.panel = gui.add_panel()
+        with self.panel.add_tab("Camera"):
             self.image = gui.add_image(blank, label="camera", format="jpeg")
             self.caption = gui.add_markdown("")
+            self.summary = gui.add_markdown("")
             self.plot_px = _error_plot(gui, "pixel error", "pixel error (px)", "red")
             self.plot_depth = _error_plot(gui, "depth error", "depth error (m)", "blue")
             self.plot_speed = _error_plot(gui, "camera speed", "camera speed (m/s)", "green")
-            self.summary = gui.add_markdown("")
+        self.panel.float(x=12, y=-12, width=PANEL_WIDTH_PX, height=PANEL_HEIGHT_PX)
         self.history: Any = None
         self.image_frames = 0  # images shown so far (tests)
 
@@ -230,10 +236,17 @@ def start_pick(session):
 
 
 def _error_plot(gui, title: str, label: str, stroke: str):
-    """An empty time plot of one quantity (filled as the servo runs)."""
+    """An empty plot of one quantity against time in seconds (filled as the servo runs).
+
+    uPlot reads x as Unix timestamps unless the x scale says `time: False` (it then printed
+    ":00", ":05" and "1/1/70"); both axes are labelled with their units, and the top padding
+    keeps the highest tick label inside the plot."""
     return gui.add_uplot(
         (np.zeros(1), np.zeros(1)),
         (uplot.Series(label="t (s)"), uplot.Series(label=label, stroke=stroke, width=2)),
         title=title,
-        aspect=2.0,
+        scales={"x": uplot.Scale(time=False, auto=True), "y": uplot.Scale(auto=True)},
+        axes=(uplot.Axis(label="time (s)", size=36), uplot.Axis(label=label, size=56)),
+        height=PLOT_HEIGHT_PX,
+        padding=(14, 16, 0, 0),
     )

@@ -56,9 +56,16 @@ class TreeStream:
         self._frame.visible = value
 
     def clear(self) -> None:
+        """Remove every chunk and start empty (the shown/hidden state is kept)."""
+        visible = self.visible
         for h in self.handles:
             h.remove()
         self.__init__(self._scene, self._root)  # type: ignore[misc]
+        self.visible = visible
+
+    def remove(self) -> None:
+        """Remove the tree's root node (and with it every chunk)."""
+        self._frame.remove()
 
     def add(
         self,

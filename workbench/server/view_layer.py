@@ -21,17 +21,13 @@ class ViewLayer:
     kind: str | None
 
     def _put(self, key: str, handle: Any) -> Any:
-        old = self.handles.pop(key, None)
-        if old is not None:
-            old.remove()
+        self._drop(key)
         self.handles[key] = handle
         return handle
 
     def _mesh(self, key: str, name: str, mesh: trimesh.Trimesh | None, color, **kw) -> None:
         if mesh is None:
-            old = self.handles.pop(key, None)
-            if old is not None:
-                old.remove()
+            self._drop(key)
             return
         self._put(
             key,
@@ -43,3 +39,9 @@ class ViewLayer:
                 **kw,
             ),
         )
+
+    def _drop(self, key: str) -> None:
+        """Remove the handle stored under key, if any (and not removed with a parent)."""
+        old = self.handles.pop(key, None)
+        if old is not None and not getattr(getattr(old, "_impl", None), "removed", False):
+            old.remove()

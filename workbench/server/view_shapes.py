@@ -85,3 +85,16 @@ def _polyline(points: np.ndarray) -> np.ndarray:
     if len(points) < 2:
         return np.zeros((0, 2, 3), np.float32)
     return np.stack([points[:-1], points[1:]], axis=1)
+
+
+def ring_segments(center, radius: float, normal, n: int = 72) -> np.ndarray:
+    """(n, 2, 3) segments of the circle of `radius` about `center` (3,) in the plane normal to
+    `normal` (3,)."""
+    w = np.asarray(normal, float)
+    w = w / max(float(np.linalg.norm(w)), 1e-12)
+    u = np.cross(w, (1.0, 0, 0) if abs(w[0]) < 0.9 else (0, 1.0, 0))
+    u /= np.linalg.norm(u)
+    v = np.cross(w, u)
+    t = np.linspace(0, 2 * np.pi, n + 1)
+    pts = np.asarray(center, float) + radius * (np.outer(np.cos(t), u) + np.outer(np.sin(t), v))
+    return np.stack([pts[:-1], pts[1:]], axis=1)

@@ -127,9 +127,7 @@ class WorldLayer(ViewLayer):
         (n, 3, world frame) they were built from."""
         with self._lock:
             for key in ("octree", "cloud"):
-                old = self.handles.pop(key, None)
-                if old is not None:
-                    old.remove()
+                self._drop(key)
             if points is None or len(points) == 0:
                 return
             if voxels is not None and len(voxels):
