@@ -1,13 +1,19 @@
-"""Screenshot of the workbench for the README: starts the server on a free loopback port, opens
-it in /usr/bin/chromium with Playwright, presses Plan (and Servo), closes viser's software-WebGL
-notice and saves docs/workbench.png.
+"""Screenshots of the workbench for the README: starts the server on a free loopback port, opens
+it in /usr/bin/chromium with Playwright and saves, in --out-dir (default docs/):
 
-    .venv/bin/python scripts/screenshot.py [--out docs/workbench.png] [--no-servo]
+- `workbench.png`: after Plan (the tree, the three paths, the ellipsoid, the X_end shell);
+- `workbench-servo.png`: after Servo (the Camera panel with its image and plots);
+- `workbench-ab.png`: after Compare A/B (rrt against irrt, both paths, statistics side by side).
+
+Each is written as an 8-bit palette PNG (small enough for the README).
+
+    .venv/bin/python scripts/screenshot.py [--out-dir docs] [--only plan,servo,ab]
 """
 
 from __future__ import annotations
 
 import argparse
+import io
 import socket
 import sys
 import time
@@ -22,7 +28,9 @@ CHROMIUM_ARGS = [
     "--disable-component-update",
     "--disable-sync",
 ]
-WAIT_MS = 180_000
+WAIT_MS = 240_000
+SHOTS = ("plan", "servo", "ab")
+FILES = {"plan": "workbench.png", "servo": "workbench-servo.png", "ab": "workbench-ab.png"}
 
 
 def free_port() -> int:
@@ -32,8 +40,8 @@ def free_port() -> int:
 
 
 def dismiss_software_webgl_toast(page) -> bool:
-    """Close viser's "Software WebGL rendering detected" notification (it never closes by
-    itself) with its own close button, as a user would. True if it was there."""
+    """Close viser's "Software WebGL rendering detected" notification with its own close
+    button, as a user would, if it is still there. True if it was."""
     toast = page.locator(".mantine-Notification-root", has_text="Software WebGL rendering")
     if toast.count() == 0:
         return False
@@ -42,19 +50,38 @@ def dismiss_software_webgl_toast(page) -> bool:
     return True
 
 
+def save_small_png(png: bytes, path: Path) -> int:
+    """Write a screenshot as a 256-colour PNG; returns its size in bytes."""
+    from PIL import Image
+
+    img = Image.open(io.BytesIO(png)).convert("RGB")
+    img.quantize(colors=256, method=Image.Quantize.FASTOCTREE).save(path, optimize=True)
+    return path.stat().st_size
+
+
+def settle(page, session) -> None:
+    session.jobs.wait_idle(120)
+    dismiss_software_webgl_toast(page)
+    time.sleep(8)  # let the software renderer draw the last updates
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument(
-        "--out", default=str(Path(__file__).resolve().parents[1] / "docs" / "workbench.png")
-    )
-    ap.add_argument("--no-servo", action="store_true")
+    ap.add_argument("--out-dir", default=str(Path(__file__).resolve().parents[1] / "docs"))
+    ap.add_argument("--only", default=",".join(SHOTS), help="comma-separated: plan,servo,ab")
     args = ap.parse_args()
+    only = [s for s in args.only.split(",") if s]
+    bad = [s for s in only if s not in SHOTS]
+    if bad:
+        ap.error(f"--only: unknown shot(s) {bad}; choose from {SHOTS}")
+    out_dir = Path(args.out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
 
     from playwright.sync_api import sync_playwright
 
     from workbench.server import Workbench
 
-    app = Workbench(host="127.0.0.1", port=free_port())
+    app = Workbench(host="127.0.0.1", port=free_port(), out_dir="/tmp/workbench-screenshots")
     try:
         with sync_playwright() as p:
             browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
@@ -63,17 +90,26 @@ def main() -> int:
             page.goto(app.url)
             page.wait_for_selector("canvas")
             (session,) = app.wait_for_sessions(1)
+
+            def shot(name: str) -> None:
+                settle(page, session)
+                path = out_dir / FILES[name]
+                size = save_small_png(page.screenshot(), path)
+                print(f"wrote {path} ({size / 1e3:.0f} kB)")
+
             page.get_by_role("button", name="Plan").click()
             page.get_by_text("status: success").wait_for()
-            if not args.no_servo:
+            if "plan" in only:
+                shot("plan")
+            if "servo" in only:
                 page.get_by_role("button", name="Servo").click()
                 page.get_by_text("status: converged").wait_for()
-            session.jobs.wait_idle(60)
-            dismiss_software_webgl_toast(page)
-            time.sleep(6)  # let the software renderer draw the last updates
-            Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-            page.screenshot(path=args.out)
-            print(f"wrote {args.out}")
+                shot("servo")
+            if "ab" in only:
+                page.get_by_text("A/B comparison").click()  # open the folder
+                page.get_by_role("button", name="Compare A/B").click()
+                page.get_by_text("status: compared").wait_for()
+                shot("ab")
             browser.close()
     finally:
         app.stop()

@@ -128,19 +128,23 @@ def plot_camera_path(fig, results: dict[str, SimResult], fruit=PAPER_FRUIT) -> N
 def plot_errors(fig, r: SimResult) -> None:
     t = r.column("t")
     ax1 = fig.add_subplot(2, 1, 1)
-    ax1.plot(t, r.column("e_px"))
-    ax1.axhline(1.0, ls=":", color="grey")
+    ax1.plot(t, r.column("e_px"), label="pixel error")
+    ax1.axhline(1.0, ls=":", color="grey", label="1 px (centred)")
     ax1.set_yscale("log")
     ax1.set_ylabel("||e_v1|| (px)")
     ax1.set_title("Feature errors (Fig. 12)")
     ax2 = fig.add_subplot(2, 1, 2)
-    ax2.plot(t, r.column("e_depth") * 1e3)
+    ax2.plot(t, r.column("e_depth") * 1e3, label="depth error")
     ax2.set_ylabel("e_v2 (mm)")
     ax2.set_xlabel("t (s)")
     for ax in (ax1, ax2):
-        for ts, c in ((r.centred_time_s, "C1"), (r.depth_time_s, "C2")):
+        for ts, c, what in (
+            (r.centred_time_s, "C1", "centred (<= 1 px)"),
+            (r.depth_time_s, "C2", "at depth (<= 2 mm)"),
+        ):
             if ts is not None:
-                ax.axvline(ts, color=c, ls="--", lw=0.8)
+                ax.axvline(ts, color=c, ls="--", lw=0.8, label=f"{what} at {ts:.2f} s")
+        ax.legend(fontsize="small", loc="upper right")
 
 
 def plot_velocities(fig, r: SimResult) -> None:

@@ -69,6 +69,12 @@ def run(args: argparse.Namespace) -> int:
     return 0 if result.success else 1
 
 
+def _cost(stats: dict, key: str, unit: str) -> str:
+    """'9.515 rad' of stats[key + '_rad'] (arm) or stats[key] (point scenes), '?' if absent."""
+    v = stats.get(f"{key}_rad", stats.get(key))
+    return "?" if v is None else f"{float(v):.3f} {unit}"
+
+
 def summary(name: str, result) -> str:
     s = result.stats
     lines = [
@@ -85,8 +91,9 @@ def summary(name: str, result) -> str:
             f"{s['tree_nodes']} tree nodes, {s['collision_checks']} collision checks",
             f"  ({s['collided_samples']} colliding samples, "
             f"{s['density_rejected']} density-rejected)",
-            f"  path: {len(result.path)} nodes, cost {raw:.3f} {unit} raw -> "
-            f"{len(result.shortcut_path)} after shortcut -> {cost:.3f} {unit} smoothed"
+            f"  path cost: {raw:.3f} {unit} raw ({len(result.path)} nodes) -> "
+            f"{_cost(s, 'shortcut_path_cost', unit)} shortcut ({len(result.shortcut_path)} "
+            f"nodes) -> {cost:.3f} {unit} smoothed"
             + (" (B-spline fell back to the shortcut)" if s.get("smoothing_fell_back") else ""),
         ]
     tries = s.get("endpoint_tries", 1)

@@ -35,12 +35,17 @@ def _run_random(args: argparse.Namespace) -> int:
 
     if args.seed < 0:
         raise ValueError(f"--seed: must be >= 0, got {args.seed}")
-    text = dumps_scene(random_scene(args.seed))
+    scene = random_scene(args.seed)
+    text = dumps_scene(scene)
     if args.out:
         try:
             write_text_atomic(args.out, text)
         except OSError as exc:
             raise ValueError(f"--out: cannot write {args.out}: {exc.strerror}") from exc
+        print(
+            f"wrote {args.out}: scene {scene.name!r} (seed {args.seed}), {len(scene.fruits)} "
+            f"fruits, {len(scene.branches)} branches, {len(scene.leaves)} leaves"
+        )
     else:
         sys.stdout.write(text)
     return 0

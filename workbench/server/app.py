@@ -184,6 +184,7 @@ class Session:
         """Show a new (already validated) scene; the previous result is dropped."""
         self.scene = scene
         self.outcome = None
+        self._framed_path = False  # the first path on a scene is framed too
         self.runs = []
         self.ab = []
         self._perceived = None
@@ -237,8 +238,9 @@ class Session:
             )
         else:
             position, look_at = point_scene_view(self.scene.dim)
-        self.client.camera.look_at = tuple(look_at)
+        # position first: viser moves look_at along with it; look_at then turns the camera
         self.client.camera.position = tuple(position)
+        self.client.camera.look_at = tuple(look_at)
         return position, look_at
 
     def load_upload(self, name: str, content: bytes) -> bool:
@@ -484,6 +486,8 @@ class Session:
         with self.client.atomic():
             view.clear_plan()
             view.set_ghost(None)
+            if self.servo is not None:
+                self.servo.set_visible(False)
             c.set_status("planning", f"{planner}, seed {seed}")
         if isinstance(scene, PointScene):
             view.draw_ellipsoid(
@@ -509,6 +513,9 @@ class Session:
             return None
         self._draw_outcome(out, scene, params, timing.reason)
         timing.drawn = time.perf_counter()
+        if out.success and not self._framed_path and scene is self.scene:
+            self._framed_path = True  # once per scene: later plans keep the user's view
+            self.frame_view(include_path=True)
         if world == "perceived" and isinstance(scene, Scene) and scene is self.scene:
             seen = self.perceived_world()  # the cloud and octree this plan checked against
             if seen is not None:
@@ -585,7 +592,11 @@ class Session:
                 )
             c.set_status(out.status, detail)
             cause = CAUSES.get(reason, reason)
-            c.set_stats(out.stats_groups(), caption=f"last run: {cause}, {out.world} world")
+            c.set_stats(
+                [g for g in out.stats_groups() if g[0] != "run"],
+                caption=f"**{out.status}**: {out.planner}, seed {out.seed}, {out.world} world "
+                f"(started by {cause})",
+            )
             from workbench.server.controls import changed_options
 
             self.runs.append(
@@ -646,6 +657,8 @@ class Session:
             with self.client.atomic():
                 self.view.clear_plan()
                 self.view.set_ghost(None)
+                if self.servo is not None:
+                    self.servo.set_visible(False)
             outs = []
             for k, (name, params) in enumerate(requests):
                 c.set_status("comparing", f"{'AB'[k]}: {name}, seed {seed}")

@@ -100,7 +100,12 @@ class Controls:
             self.iterations = gui.add_number("iterations", 20000, min=100, max=500000, step=100)
             self.seed = gui.add_number("seed", 1, min=0, max=2**31 - 1, step=1)
             # not in the paper: return the straight start -> X_end motion when it is free
-            self.try_direct = gui.add_checkbox("try straight motion first", False)
+            self.try_direct = gui.add_checkbox(
+                "try direct",
+                False,
+                hint="first try the straight start -> X_end motion; return it when it is free "
+                "(as OMPL's BIT* does; not in the paper)",
+            )
         with gui.add_folder("IRRT components"):
             self.components = {param: gui.add_checkbox(label, True) for label, param in COMPONENTS}
         with gui.add_folder("Actions"):
@@ -125,7 +130,7 @@ class Controls:
             self.show_ellipsoid = gui.add_checkbox("ellipsoid", True)
             self.show_shell = gui.add_checkbox("X_end shell", True)
             self.show_perceived = gui.add_checkbox("perceived world", False)
-            self.collision_geometry = gui.add_checkbox("collision geometry", False)
+            self.collision_geometry = gui.add_checkbox("collision shapes", False)
             self.live_replan = gui.add_checkbox("replan on drag", True)
             self.buttons["Reset view"] = gui.add_button("Reset view")
         with gui.add_folder("Start configuration", expand_by_default=False):
@@ -147,10 +152,9 @@ class Controls:
                 self.legend = gui.add_html(legend_html())
             with gui.add_folder("Stats"):
                 self.stats = gui.add_markdown("no run yet")
+                self.ab_table = gui.add_markdown("")  # A/B: both runs side by side
             with gui.add_folder("Runs on this scene"):
                 self.compare = gui.add_markdown("")
-            with gui.add_folder("A/B statistics", expand_by_default=True):
-                self.ab_table = gui.add_markdown("")
         self.results_panel.dock_left()
         self.results_panel.set_width(RESULTS_WIDTH_PX)
         self._busy_widgets: list[Any] = [
@@ -227,6 +231,7 @@ class Controls:
             for key, value in group.items():
                 lines.append(f"| {key} | {_fmt(value)} |")
         self.stats.content = "\n".join(lines)
+        self.ab_table.content = ""
 
     def set_ab_table(self, a: dict[str, Any], b: dict[str, Any]) -> None:
         """Planner A's and B's statistics side by side (rows: every key either run has)."""
@@ -234,6 +239,7 @@ class Controls:
         fmt = _fmt
         lines = ["| | A | B |", "|---|---|---|"]
         lines += [f"| {k} | {fmt(a.get(k))} | {fmt(b.get(k))} |" for k in keys]
+        self.stats.content = "**A/B comparison**, same scene, seed and options"
         self.ab_table.content = "\n".join(lines)
 
     def set_comparison(self, runs: list[dict[str, Any]]) -> None:
@@ -243,7 +249,9 @@ class Controls:
             self.compare.content = ""
             return
         lines = [
-            "| # | run (cause: planner, seed, options) | status | time (ms) | cost |",
+            "each run: what started it, planner, seed, options changed from the defaults",
+            "",
+            "| # | run | status | ms | cost |",
             "|---|---|---|---|---|",
         ]
         for r in runs[-8:]:

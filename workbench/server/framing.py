@@ -13,7 +13,8 @@ import math
 import numpy as np
 
 VERTICAL_FOV_RAD = math.radians(50.0)  # viser's default perspective camera
-MARGIN = 1.15  # a little room around the framed points
+MARGIN = 1.1  # a little room around the framed points
+RIGHT_PANEL_SHIFT = 0.12  # fraction of the distance (about a quarter of the canvas width)
 
 
 def frame_points(
@@ -40,7 +41,12 @@ def frame_points(
     horizontal = math.cos(az) * side - math.sin(az) * d
     direction = math.cos(el) * horizontal + math.sin(el) * np.array([0.0, 0.0, 1.0])
     distance = MARGIN * radius / math.sin(fov_rad / 2)
-    return center + distance * direction, center
+    # The panel floating over the right of the canvas hides part of it: look a little to the
+    # right of the centre, so the framed points sit in the free part of the view.
+    right = np.cross(-direction, np.array([0.0, 0.0, 1.0]))
+    right /= max(float(np.linalg.norm(right)), 1e-12)
+    shift = RIGHT_PANEL_SHIFT * distance * right
+    return center + distance * direction + shift, center + shift
 
 
 def point_scene_view(dim: int) -> tuple[np.ndarray, np.ndarray]:

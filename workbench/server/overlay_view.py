@@ -23,6 +23,7 @@ from workbench.server.view_shapes import (
     PATH_DRAW_STEP,
     _polyline,
     ellipse_loop,
+    ellipse_section,
     ellipsoid_mesh,
     ring_segments,
     wxyz_of,
@@ -34,7 +35,7 @@ class OverlayLayer(ViewLayer):
 
     # Overlays the user can hide (View folder): group name -> the handle keys it covers.
     GROUPS = {
-        "ellipsoid": ("ellipsoid", "foci", "ellipsoid_label"),
+        "ellipsoid": ("ellipsoid", "ellipsoid_outline", "foci", "ellipsoid_label"),
         "shell": ("shell", "shell_label"),
     }
 
@@ -82,6 +83,21 @@ class OverlayLayer(ViewLayer):
                     opacity=0.3,
                     side="double",
                     visible=shown,
+                )
+                # Two outlines through the foci (vertical and horizontal sections): a faint
+                # translucent solid alone was hard to see against the ground.
+                self._put(
+                    "ellipsoid_outline",
+                    self.scene.add_line_segments(
+                        "/plan/ellipsoid_outline",
+                        np.concatenate(
+                            [ellipse_section(f[0], f[1], gamma, up) for up in ((0, 0, 1), None)]
+                        ).astype(np.float32),
+                        np.array(ELLIPSOID, np.uint8),
+                        thickness=2.5,
+                        thickness_units="screen",
+                        visible=shown,
+                    ),
                 )
             self._put(
                 "foci",
@@ -150,7 +166,8 @@ class OverlayLayer(ViewLayer):
                     self.scene.add_label(
                         "/plan/shell_label",
                         f"X_end shell: R_min {r_min:.2f} m, R_max {r_max:.2f} m",
-                        position=c + np.array([0, 0, r_max + 0.02]),
+                        position=c - np.array([0, 0, r_max + 0.02]),  # below: the
+                        # ellipsoid's label is on top
                         visible=shown,
                     ),
                 )
@@ -252,8 +269,11 @@ class OverlayLayer(ViewLayer):
                 counts.append(self.draw_path(key, path, color))
                 self._drop(f"{key}_label")
                 if counts[-1]:
+                    # A's label a third of the way, B's at two thirds: paths that share their
+                    # ends and middle would stack the labels on one another.
                     p = np.asarray(path, float)
-                    mid = self.to_view(p[len(p) // 2][None, :])[0]
+                    frac = 1 / 3 if key == "ab_a" else 2 / 3
+                    mid = self.to_view(p[int(frac * (len(p) - 1))][None, :])[0]
                     self._put(
                         f"{key}_label",
                         self.scene.add_label(f"/plan/{key}_label", label, position=mid),
@@ -263,6 +283,7 @@ class OverlayLayer(ViewLayer):
 
 _PLAN_KEYS = {
     "ellipsoid",
+    "ellipsoid_outline",
     "foci",
     "ellipsoid_label",
     "shell",

@@ -29,8 +29,8 @@ GHOST = (90, 220, 120)
 GHOST_BAD = (230, 40, 40)
 COLLIDING_LINK = (230, 20, 20)
 TRUE_CONTACT = (255, 0, 120)  # where the path first touches the true scene (perceived world)
-AB_A = (255, 140, 0)  # A/B comparison: planner A orange, planner B cyan
-AB_B = (0, 200, 220)
+AB_A = (140, 50, 230)  # A/B comparison: planner A violet, planner B cyan (not fruit orange)
+AB_B = (0, 190, 210)
 
 # (colour, what it is, how it is drawn) in the order the legend lists them.
 LEGEND = (
@@ -38,16 +38,20 @@ LEGEND = (
     (FRUIT, "other fruit", "sphere"),
     (BRANCH, "branches", "capsule"),
     (LEAF, "leaves", "disc"),
-    (START_TREE, "tree from the start", "line"),
-    (GOAL_TREE, "tree from X_end (bidirectional planners)", "line"),
+    (START_TREE, "tree (from start)", "line"),
+    (GOAL_TREE, "tree (from X_end)", "line"),
     (COLLIDED, "collided samples", "diamond"),
+    (GOAL_MARK, "X_end (goal)", "sphere"),
     (RAW_PATH, "raw path", "line"),
     (SHORTCUT_PATH, "shortcut path", "line"),
-    (SMOOTHED_PATH, "smoothed path (B-spline)", "line"),
-    (ELLIPSOID, "sampling ellipsoid (workspace projection)", "solid"),
-    (SHELL_MIN, "X_end shell: R_min and R_max rings", "ring"),
-    (GHOST, "ghost arm at X_end (red: out of reach)", "solid"),
-    (CAMERA_PATH, "camera path (playback)", "line"),
+    (SMOOTHED_PATH, "smoothed path", "line"),
+    (CAMERA_PATH, "camera path", "line"),
+    (ELLIPSOID, "sampling ellipsoid", "solid"),
+    (SHELL_MIN, "X_end shell rings", "ring"),
+    (GHOST, "ghost arm at X_end", "solid"),
+    (GHOST_BAD, "ghost: out of reach", "solid"),
+    (AB_A, "A/B: planner A", "line"),
+    (AB_B, "A/B: planner B", "line"),
 )
 
 
@@ -70,9 +74,12 @@ def legend_html() -> str:
         else:
             sw = f"width:14px;height:10px;background:{c};opacity:0.8"
         rows.append(
-            '<div style="display:flex;align-items:center;gap:6px;line-height:1.25">'
+            '<div style="display:flex;align-items:center;gap:5px;line-height:1.3">'
             f'<span style="display:inline-block;flex:none;width:18px">'
             f'<span style="display:block;{sw}"></span></span>'
             f"<span>{text}</span></div>"
         )
-    return '<div class="vsirrt-legend" style="font-size:0.8em">' + "".join(rows) + "</div>"
+    return (
+        '<div class="vsirrt-legend" style="font-size:0.78em;display:grid;'
+        'grid-template-columns:1fr 1fr;column-gap:8px">' + "".join(rows) + "</div>"
+    )

@@ -20,9 +20,9 @@ from workbench.scene.model import Scene
 log = logging.getLogger(__name__)
 
 IMAGE_WIDTH = 320  # the panel shows the camera image at half resolution
-PANEL_WIDTH_PX = 360
-PANEL_HEIGHT_PX = 640
-PLOT_HEIGHT_PX = 150
+PANEL_WIDTH_PX = 330
+PANEL_HEIGHT_PX = 700
+PLOT_HEIGHT_PX = 112
 
 
 def annotate(color_bgr: np.ndarray, detection: Any, camera) -> np.ndarray:
@@ -51,7 +51,7 @@ class ServoView:
         blank = np.zeros((240, IMAGE_WIDTH, 3), np.uint8)
         self.panel = gui.add_panel()
         with self.panel.add_tab("Camera"):
-            self.image = gui.add_image(blank, label="camera", format="jpeg")
+            self.image = gui.add_image(blank, format="jpeg")
             self.caption = gui.add_markdown("")
             self.summary = gui.add_markdown("")
             self.plot_px = _error_plot(gui, "pixel error", "pixel error (px)", "red")
@@ -61,8 +61,13 @@ class ServoView:
         self.history: Any = None
         self.image_frames = 0  # images shown so far (tests)
 
+    def set_visible(self, visible: bool) -> None:
+        """Hide the panel while a new plan replaces the run it shows (no stale image)."""
+        self.panel.visible = visible
+
     def load(self, history, summary: str) -> None:
         """Fill the charts from a whole history (`workbench.servo.loop.ServoHistory`)."""
+        self.panel.visible = True
         self.history = history
         t = np.asarray(history.t, float)
         self.plot_px.data = (t, np.nan_to_num(np.asarray(history.e_px, float)))
@@ -75,6 +80,7 @@ class ServoView:
         scene = self.session.scene
         img = annotate(color_bgr, detection, scene.intrinsics)
         w = IMAGE_WIDTH
+        self.panel.visible = True
         self.image.image = cv2.resize(img, (w, int(img.shape[0] * w / img.shape[1])))
         self.caption.content = caption
         self.image_frames += 1
@@ -247,6 +253,7 @@ def _error_plot(gui, title: str, label: str, stroke: str):
         title=title,
         scales={"x": uplot.Scale(time=False, auto=True), "y": uplot.Scale(auto=True)},
         axes=(uplot.Axis(label="time (s)", size=36), uplot.Axis(label=label, size=56)),
+        legend=uplot.Legend(show=False),  # the title and the y label say what is plotted
         height=PLOT_HEIGHT_PX,
         padding=(14, 16, 0, 0),
     )

@@ -98,3 +98,21 @@ def ring_segments(center, radius: float, normal, n: int = 72) -> np.ndarray:
     t = np.linspace(0, 2 * np.pi, n + 1)
     pts = np.asarray(center, float) + radius * (np.outer(np.cos(t), u) + np.outer(np.sin(t), v))
     return np.stack([pts[:-1], pts[1:]], axis=1)
+
+
+def ellipse_section(f0, f1, gamma: float, up=None, n: int = 96) -> np.ndarray:
+    """(n, 2, 3) segments of the section of the prolate ellipsoid with foci f0, f1 (3,) (eq. 1)
+    through its major axis and the direction `up` (3,) (made perpendicular to the axis); None:
+    the section perpendicular to that one."""
+    f0, f1 = np.asarray(f0, float), np.asarray(f1, float)
+    c = float(np.linalg.norm(f1 - f0)) / 2
+    a, b = c * math.sqrt(1 + gamma**2), gamma * c
+    u = (f1 - f0) / max(2 * c, 1e-12)
+    helper = np.array([0.0, 0.0, 1.0]) if abs(u[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
+    v = helper - np.dot(helper, u) * u
+    v /= np.linalg.norm(v)
+    if up is None:
+        v = np.cross(u, v)
+    t = np.linspace(0, 2 * np.pi, n + 1)
+    pts = (f0 + f1) / 2 + np.outer(a * np.cos(t), u) + np.outer(b * np.sin(t), v)
+    return np.stack([pts[:-1], pts[1:]], axis=1)
