@@ -387,3 +387,54 @@ def test_try_straight_motion_first_returns_the_free_straight_motion(tab):
     np.testing.assert_array_equal(out.path, np.stack([out.start, out.goal]))
     assert out.stats["samples"] == 0
     session.controls.try_direct.value = False
+
+
+def test_a_perceived_world_plan_shows_its_voxels_and_the_true_scene_faint(tab):
+    _client, session = tab
+    out = _planned(session, world="perceived")
+    assert out.world == "perceived"
+    view = session.view
+    assert view.handles["octree"].visible and session.controls.show_perceived.value
+    assert view.handles["branches"].opacity < 1.0
+    _planned(session, world="true")
+    assert view.handles["branches"].opacity is None  # opaque again
+
+
+def test_a_true_world_contact_paints_that_link_on_the_path(tab):
+    _client, session = tab
+    out = _planned(session)
+    assert out.success
+    # a report as issue 12's `stats` carry it (the page codes against the field names)
+    out.stats["true_world_valid"] = False
+    out.stats["true_world_contact"] = {"link": "forearm_link", "obstacle": "branch 0", "t": 0.5}
+    links = session.view.highlight_true_contact(out)
+    assert links == ["forearm_link"]
+    label = session.view.handles["collision_label"].text
+    assert label == "first true-scene contact: forearm_link / branch 0"
+    out.stats["true_world_contact"] = None  # unknown: nothing drawn
+    assert session.view.highlight_true_contact(out) == []
+
+
+def test_a_refused_drag_end_clears_the_red_ghost_and_says_the_fruit_went_back(tab):
+    _client, session = tab
+    out = _planned(session)
+    assert out.success
+    other = session.scene.fruits[0]
+    before = session.scene.target.center
+    assert session.move_target(tuple(other.center), final=True) is None  # inside a fruit
+    view = session.view
+    assert not view.handles["ghost_bad_root"].visible
+    assert view.handles["ghost_root"].visible  # the last plan's X_end again
+    assert "back where it was" in session.controls.message.content
+    assert session.scene.target.center == before
+
+
+def test_runs_are_labelled_with_their_cause_and_changed_options(tab):
+    _client, session = tab
+    _planned(session, seed=1)
+    session.controls.sliders["gamma"].value = 0.3
+    _planned(session)
+    session.controls.sliders["gamma"].value = 0.5
+    rows = session.controls.compare.content.splitlines()[-2:]
+    assert "test: irrt, seed 1 |" in rows[0]
+    assert "test: irrt, seed 1, gamma 0.3 |" in rows[1]

@@ -253,7 +253,6 @@ def _error_plot(gui, title: str, label: str, stroke: str):
         title=title,
         scales={"x": uplot.Scale(time=False, auto=True), "y": uplot.Scale(auto=True)},
         axes=(uplot.Axis(label="time (s)", size=36), uplot.Axis(label=label, size=56)),
-        legend=uplot.Legend(show=False),  # the title and the y label say what is plotted
         height=PLOT_HEIGHT_PX,
         padding=(14, 16, 0, 0),
     )
