@@ -28,7 +28,7 @@ CHROMIUM_ARGS = [
     "--disable-component-update",
     "--disable-sync",
 ]
-WAIT_MS = 240_000
+WAIT_MS = 900_000  # generous: a loaded 2-core machine servos slowly
 SHOTS = ("plan", "servo", "ab")
 FILES = {"plan": "workbench.png", "servo": "workbench-servo.png", "ab": "workbench-ab.png"}
 
@@ -60,7 +60,7 @@ def save_small_png(png: bytes, path: Path) -> int:
 
 
 def settle(page, session) -> None:
-    session.jobs.wait_idle(120)
+    session.jobs.wait_idle(600)
     dismiss_software_webgl_toast(page)
     time.sleep(8)  # let the software renderer draw the last updates
 
