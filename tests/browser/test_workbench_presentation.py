@@ -43,12 +43,13 @@ def test_random_scene_twice_gives_two_different_scenes(browser, workbench):
 
 def test_the_tours_pause_holds_and_the_panel_shows_the_tours_gamma(browser, workbench):
     page, session = open_page(browser, workbench)
-    session.tour_pause_s = 1.0
+    session.tour_pause_s = 600.0  # long enough to find the first caption on a slow machine
     page.get_by_role("button", name="Demo").click()
     page.get_by_text("Tour 1/6").wait_for(timeout=WAIT_MS)
     page.get_by_role("button", name="Pause tour").click()
     page.get_by_role("button", name="Resume tour").wait_for(timeout=WAIT_MS)
-    page.wait_for_timeout(4000)  # four times the reading time: a running tour would move on
+    session.tour_pause_s = 0.5
+    page.wait_for_timeout(4000)  # eight times the reading time: a running tour would move on
     assert session.tour_steps == [0]
     assert page.get_by_text("Tour 1/6").is_visible()
     for _ in range(3):  # Next while paused: one step each, still paused

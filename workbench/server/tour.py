@@ -137,7 +137,6 @@ def start(session):
     if not isinstance(session.scene, Scene):
         session.controls.show_message("the tour needs an arm scene")
         return None
-    pause = float(getattr(session, "tour_pause_s", PAUSE_S))
     session.tour_steps = []  # the captions shown so far (tests, and the page's history)
     session.tour_state = TourState()
     c = session.controls
@@ -150,13 +149,17 @@ def start(session):
         """Hold the caption for the reader (indefinitely while paused); the step to go to
         next (+1 on, -1 back), or 0 when a newer job cancelled the tour."""
         st = session.tour_state
-        deadline = time.monotonic() + pause
+
+        def pause() -> float:  # read each time: a test may shorten it mid-tour
+            return float(getattr(session, "tour_pause_s", PAUSE_S))
+
+        deadline = time.monotonic() + pause()
         while not token.cancelled:
             j = st.take_jump()
             if j:
                 return j
             if st.paused:
-                deadline = time.monotonic() + pause  # the full reading time after Resume
+                deadline = time.monotonic() + pause()  # the full reading time after Resume
             elif time.monotonic() >= deadline:
                 return +1
             time.sleep(0.05)
