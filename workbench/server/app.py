@@ -597,23 +597,27 @@ class Session:
                 caption=f"**{out.status}**: {out.planner}, seed {out.seed}, {out.world} world "
                 f"(started by {cause})",
             )
-            from workbench.server.controls import changed_options
-
-            self.runs.append(
-                {
-                    "n": len(self.runs) + 1,
-                    "cause": cause,
-                    "changed": changed_options(out.params),
-                    "planner": out.planner,
-                    "seed": out.seed,
-                    "status": out.status,
-                    "time_s": float(out.stats.get("planning_time_s", float("nan"))),
-                    "nodes": out.stats.get("tree_nodes", 0),
-                    "cost": float(out.stats.get("path_cost_rad", float("nan"))),
-                    "unit": out.cost_unit,
-                }
-            )
+            self._add_run(out, cause)
             c.set_comparison(self.runs)
+
+    def _add_run(self, out: backend.Outcome, cause: str) -> None:
+        """A row of the runs table: what started the run, its planner, seed, changed options."""
+        from workbench.server.controls import changed_options
+
+        self.runs.append(
+            {
+                "n": len(self.runs) + 1,
+                "cause": cause,
+                "changed": changed_options(out.params),
+                "planner": out.planner,
+                "seed": out.seed,
+                "status": out.status,
+                "time_s": float(out.stats.get("planning_time_s", float("nan"))),
+                "nodes": out.stats.get("tree_nodes", 0),
+                "cost": float(out.stats.get("path_cost_rad", float("nan"))),
+                "unit": out.cost_unit,
+            }
+        )
 
     # -- animate / servo / pick / record / demo -----------------------------------------------
     def animate(self) -> Job | None:
@@ -669,7 +673,10 @@ class Session:
                 if token.cancelled:
                     return
             self.ab = outs
+            for k, out in enumerate(outs):
+                self._add_run(out, f"A/B {'AB'[k]}")
             with self.client.atomic():
+                c.set_comparison(self.runs)
                 self.view.draw_ab(
                     f"A: {a}", outs[0].smoothed_path, f"B: {b}", outs[1].smoothed_path
                 )

@@ -21,8 +21,8 @@ log = logging.getLogger(__name__)
 
 IMAGE_WIDTH = 320  # the panel shows the camera image at half resolution
 PANEL_WIDTH_PX = 330
-PANEL_HEIGHT_PX = 700
-PLOT_HEIGHT_PX = 112
+PANEL_HEIGHT_PX = 720
+PLOT_HEIGHT_PX = 96
 
 
 def annotate(color_bgr: np.ndarray, detection: Any, camera) -> np.ndarray:
@@ -54,9 +54,9 @@ class ServoView:
             self.image = gui.add_image(blank, format="jpeg")
             self.caption = gui.add_markdown("")
             self.summary = gui.add_markdown("")
-            self.plot_px = _error_plot(gui, "pixel error", "pixel error (px)", "red")
-            self.plot_depth = _error_plot(gui, "depth error", "depth error (m)", "blue")
-            self.plot_speed = _error_plot(gui, "camera speed", "camera speed (m/s)", "green")
+            self.plot_px = _error_plot(gui, "pixel error", "px", "red")
+            self.plot_depth = _error_plot(gui, "depth error (d_bar - d)", "mm", "blue")
+            self.plot_speed = _error_plot(gui, "camera speed", "m/s", "green")
         self.panel.float(x=12, y=-12, width=PANEL_WIDTH_PX, height=PANEL_HEIGHT_PX)
         self.history: Any = None
         self.image_frames = 0  # images shown so far (tests)
@@ -71,7 +71,7 @@ class ServoView:
         self.history = history
         t = np.asarray(history.t, float)
         self.plot_px.data = (t, np.nan_to_num(np.asarray(history.e_px, float)))
-        self.plot_depth.data = (t, np.nan_to_num(np.asarray(history.e_depth, float)))
+        self.plot_depth.data = (t, 1e3 * np.nan_to_num(np.asarray(history.e_depth, float)))
         speed = np.linalg.norm(np.asarray(history.v, float)[:, :3], axis=1)
         self.plot_speed.data = (t, speed)
         self.summary.content = summary
@@ -241,7 +241,7 @@ def start_pick(session):
     return session.jobs.submit(work, label="pick")
 
 
-def _error_plot(gui, title: str, label: str, stroke: str):
+def _error_plot(gui, title: str, unit: str, stroke: str):
     """An empty plot of one quantity against time in seconds (filled as the servo runs).
 
     uPlot reads x as Unix timestamps unless the x scale says `time: False` (it then printed
@@ -249,10 +249,10 @@ def _error_plot(gui, title: str, label: str, stroke: str):
     keeps the highest tick label inside the plot."""
     return gui.add_uplot(
         (np.zeros(1), np.zeros(1)),
-        (uplot.Series(label="t (s)"), uplot.Series(label=label, stroke=stroke, width=2)),
-        title=title,
+        (uplot.Series(label="t (s)"), uplot.Series(label=unit, stroke=stroke, width=2)),
+        title=f"{title} ({unit})",
         scales={"x": uplot.Scale(time=False, auto=True), "y": uplot.Scale(auto=True)},
-        axes=(uplot.Axis(label="time (s)", size=36), uplot.Axis(label=label, size=56)),
+        axes=(uplot.Axis(label="time (s)", size=36), uplot.Axis(label=unit, size=52)),
         height=PLOT_HEIGHT_PX,
         padding=(14, 16, 0, 0),
     )
