@@ -74,7 +74,7 @@ def test_random_writes_the_seeded_scene_to_stdout(capsys):
 def test_random_out_writes_a_loadable_file(tmp_path, capsys):
     path = tmp_path / "s.json"
     assert main(["scene", "random", "--seed", "4", "--out", str(path)]) == 0
-    assert capsys.readouterr().out == ""
+    assert capsys.readouterr().out.startswith(f"wrote {path}: ")  # says what it wrote (issue 14)
     assert load_scene(path) == random_scene(4)
 
 

@@ -22,7 +22,7 @@ log = logging.getLogger(__name__)
 IMAGE_WIDTH = 320  # the panel shows the camera image at half resolution
 PANEL_WIDTH_PX = 330
 PANEL_HEIGHT_PX = 720
-PLOT_HEIGHT_PX = 96
+PLOT_HEIGHT_PX = 90
 
 
 def annotate(color_bgr: np.ndarray, detection: Any, camera) -> np.ndarray:
@@ -252,7 +252,7 @@ def _error_plot(gui, title: str, unit: str, stroke: str):
         (uplot.Series(label="t (s)"), uplot.Series(label=unit, stroke=stroke, width=2)),
         title=f"{title} ({unit})",
         scales={"x": uplot.Scale(time=False, auto=True), "y": uplot.Scale(auto=True)},
-        axes=(uplot.Axis(label="time (s)", size=36), uplot.Axis(label=unit, size=52)),
+        axes=(uplot.Axis(label="time (s)", size=36), uplot.Axis(label=unit, size=52, space=18)),
         height=PLOT_HEIGHT_PX,
         padding=(14, 16, 0, 0),
     )
