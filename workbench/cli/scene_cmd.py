@@ -45,9 +45,14 @@ def _run_random(args: argparse.Namespace) -> int:
         from workbench.fileio import check_writable
 
         check_writable(args.out, "--out")
-    text = dumps_scene(random_scene(args.seed, family=args.family))
+    scene = random_scene(args.seed, family=args.family)
+    text = dumps_scene(scene)
     if args.out:
         write_text_atomic(args.out, text, "--out")
+        print(
+            f"wrote {args.out}: scene {scene.name!r} (seed {args.seed}), {len(scene.fruits)} "
+            f"fruits, {len(scene.branches)} branches, {len(scene.leaves)} leaves"
+        )
     else:
         sys.stdout.write(text)
     return 0

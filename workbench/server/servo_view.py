@@ -20,6 +20,9 @@ from workbench.scene.model import Scene
 log = logging.getLogger(__name__)
 
 IMAGE_WIDTH = 320  # the panel shows the camera image at half resolution
+PANEL_WIDTH_PX = 330
+PANEL_HEIGHT_PX = 720
+PLOT_HEIGHT_PX = 90
 
 
 def annotate(color_bgr: np.ndarray, detection: Any, camera) -> np.ndarray:
@@ -38,35 +41,44 @@ def annotate(color_bgr: np.ndarray, detection: Any, camera) -> np.ndarray:
 
 
 class ServoView:
-    """Widgets in the session's panel (a `Servo` folder): the camera image and the charts of a
-    servo history. The session's `Playback` moves through the frames and calls `on_frame`."""
+    """The `Camera` panel, floating at the bottom left of the 3-D view where the eye is (it
+    appears with the first Servo or Pick): the camera image and the charts of a servo history.
+    The session's `Playback` moves through the frames and calls `on_frame`."""
 
     def __init__(self, session) -> None:
         self.session = session
         gui = session.client.gui
         blank = np.zeros((240, IMAGE_WIDTH, 3), np.uint8)
-        with gui.add_folder("Servo"):
-            self.image = gui.add_image(blank, label="camera", format="jpeg")
+        self.panel = gui.add_panel()
+        with self.panel.add_tab("Camera"):
+            self.image = gui.add_image(blank, format="jpeg")
             self.caption = gui.add_markdown("")
-            self.plot_px = _error_plot(gui, "pixel error", "pixel error (px)", "red")
-            self.plot_depth = _error_plot(gui, "depth error", "depth error (m)", "blue")
-            self.plot_speed = _error_plot(gui, "camera speed", "camera speed (m/s)", "green")
             self.summary = gui.add_markdown("")
+            self.plot_px = _error_plot(gui, "pixel error", "px", "red")
+            self.plot_depth = _error_plot(gui, "depth error (d_bar - d)", "mm", "blue")
+            self.plot_speed = _error_plot(gui, "camera speed", "m/s", "green")
+        self.panel.float(x=12, y=-12, width=PANEL_WIDTH_PX, height=PANEL_HEIGHT_PX)
         self.history: Any = None
         self.image_frames = 0  # images shown so far (tests)
 
+    def set_visible(self, visible: bool) -> None:
+        """Hide the panel while a new plan replaces the run it shows (no stale image)."""
+        self.panel.visible = visible
+
     def load(self, history, summary: str) -> None:
         """Fill the charts from a whole history (`workbench.servo.loop.ServoHistory`)."""
+        self.panel.visible = True
         self.history = history
         speed = np.linalg.norm(np.asarray(history.v, float)[:, :3], axis=1)
         self.set_plots(history.t, history.e_px, history.e_depth, speed)
         self.summary.content = summary
 
     def set_plots(self, t, e_px, e_depth, speed) -> None:
-        """The three time plots: pixel error, depth error, camera speed over t (s)."""
+        """The three time plots over t (s): pixel error (px), depth error (given in m, shown
+        in mm), camera speed (m/s)."""
         t = np.asarray(t, float)
         self.plot_px.data = (t, np.nan_to_num(np.asarray(e_px, float)))
-        self.plot_depth.data = (t, np.nan_to_num(np.asarray(e_depth, float)))
+        self.plot_depth.data = (t, 1e3 * np.nan_to_num(np.asarray(e_depth, float)))  # mm
         self.plot_speed.data = (t, np.asarray(speed, float))
 
     def clear_plots(self) -> None:
@@ -82,6 +94,7 @@ class ServoView:
     def show_rgb(self, img: np.ndarray, caption: str) -> None:
         """Show an RGB image (H, W, 3) uint8, scaled to the panel's width, with a caption."""
         w = IMAGE_WIDTH
+        self.panel.visible = True
         self.image.image = cv2.resize(
             img, (w, int(img.shape[0] * w / img.shape[1])), interpolation=cv2.INTER_AREA
         )
@@ -249,11 +262,18 @@ def start_pick(session):
     return session.jobs.submit(work, label="pick")
 
 
-def _error_plot(gui, title: str, label: str, stroke: str):
-    """An empty time plot of one quantity (filled as the servo runs)."""
+def _error_plot(gui, title: str, unit: str, stroke: str):
+    """An empty plot of one quantity against time in seconds (filled as the servo runs).
+
+    uPlot reads x as Unix timestamps unless the x scale says `time: False` (it then printed
+    ":00", ":05" and "1/1/70"); both axes are labelled with their units, and the top padding
+    keeps the highest tick label inside the plot."""
     return gui.add_uplot(
         (np.zeros(1), np.zeros(1)),
-        (uplot.Series(label="t (s)"), uplot.Series(label=label, stroke=stroke, width=2)),
-        title=title,
-        aspect=2.0,
+        (uplot.Series(label="t (s)"), uplot.Series(label=unit, stroke=stroke, width=2)),
+        title=f"{title} ({unit})",
+        scales={"x": uplot.Scale(time=False, auto=True), "y": uplot.Scale(auto=True)},
+        axes=(uplot.Axis(label="time (s)", size=36), uplot.Axis(label=unit, size=52, space=18)),
+        height=PLOT_HEIGHT_PX,
+        padding=(14, 16, 0, 0),
     )
