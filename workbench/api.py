@@ -181,8 +181,11 @@ def typed_plan_params(planner: str, raw: Mapping[str, str]) -> dict[str, Any]:
 
 
 def check_pipeline_params(params: Mapping[str, Any]) -> None:
-    """Each pipeline option (`resolution`, `voxel`) a number in its PIPELINE_RANGES range."""
+    """Each numeric pipeline option (`resolution`, `voxel`) a number in its PIPELINE_RANGES
+    range (`checker` is checked by name in `workbench.world.checker_class`)."""
     for key, value in params.items():
+        if key not in PIPELINE_RANGES:
+            continue
         lo, hi, unit = PIPELINE_RANGES[key]
         ok = isinstance(value, int | float) and not isinstance(value, bool) and lo <= value <= hi
         if not ok:
