@@ -186,18 +186,21 @@ def test_every_time_and_cost_in_the_stats_has_its_unit():
     assert "forearm_link / branch 2" in groups["checks"]["first true contact"]
 
 
-def test_the_contact_moment_is_interpolated_on_the_timed_trajectory():
+def test_the_contact_configuration_is_the_reports_q_or_its_path_length_fraction():
     from types import SimpleNamespace
 
     from workbench.server.scene_view import contact_configuration
 
-    traj = np.column_stack([[0.0, 1.0, 3.0], np.array([[0.0] * 6, [1.0] * 6, [3.0] * 6])])
-    out = SimpleNamespace(trajectory=traj, smoothed_path=traj[:, 1:])
-    assert np.allclose(contact_configuration(out, 2.0), 2.0)  # halfway from 1 s to 3 s
-    out = SimpleNamespace(trajectory=None, smoothed_path=np.array([[0.0] * 6, [2.0] * 6]))
-    assert np.allclose(contact_configuration(out, 0.25), 0.5)  # a path parameter
-    assert contact_configuration(out, "soon") is None
-    assert contact_configuration(out, 7.0) is None
+    # t is the fraction of the summed |dq| length (workbench.true_world): the path below has
+    # segments of L1 length 6 and 18, so t = 0.5 (12 of 24) lies a third into the second one.
+    path = np.array([[0.0] * 6, [1.0] * 6, [4.0] * 6])
+    out = SimpleNamespace(smoothed_path=path)
+    assert np.allclose(contact_configuration(out, {"t": 0.5}), 2.0)
+    assert np.allclose(contact_configuration(out, {"t": 0.25}), 1.0)
+    q = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6]
+    assert np.allclose(contact_configuration(out, {"t": 0.5, "q": q}), q)  # its own q first
+    assert contact_configuration(out, {"t": "soon"}) is None
+    assert contact_configuration(out, {"t": 7.0}) is None
 
 
 # -- replay and record -----------------------------------------------------------------------

@@ -125,14 +125,14 @@ class SceneView(RobotLayer, WorldLayer, TreeLayer, OverlayLayer):
 
     def highlight_true_contact(self, out: Any) -> list[str]:
         """Paint the link of the first contact with the true scene (stats
-        `true_world_contact` = {"link", "obstacle", "t"} of a perceived-world plan whose
+        `true_world_contact` = {"link", "obstacle", "t", "q"} of a perceived-world plan whose
         `true_world_valid` is False) red at that moment of the path; an absent or unknown
         report draws nothing. Returns the highlighted links."""
         stats = getattr(out, "stats", {}) or {}
         contact = stats.get("true_world_contact")
         if stats.get("true_world_valid") is not False or not isinstance(contact, dict):
             return []
-        q = contact_configuration(out, contact.get("t"))
+        q = contact_configuration(out, contact)
         if q is None or not contact.get("link"):
             return []
         pair = (str(contact["link"]), str(contact.get("obstacle", "true scene")))
@@ -150,20 +150,19 @@ TRUE_WORLD_OPACITY = {
 FAINT_OPACITY = 0.25
 
 
-def contact_configuration(out: Any, t: Any) -> np.ndarray | None:
-    """The configuration at the contact's `t`: seconds along the timed trajectory when the run
-    has one and t lies in it, else a fraction in [0, 1] along the smoothed path (a path
-    parameter); None when t is not a number or outside both."""
-    if not isinstance(t, int | float) or not np.isfinite(t):
-        return None
-    traj = getattr(out, "trajectory", None)
-    if traj is not None and len(traj) >= 2 and traj[0, 0] <= t <= traj[-1, 0]:
-        return np.array([np.interp(t, traj[:, 0], traj[:, 1 + j]) for j in range(6)])
+def contact_configuration(out: Any, contact: dict) -> np.ndarray | None:
+    """The configuration of the first true-scene contact: the report's own `q` when it has one
+    (workbench.true_world), else its `t`, the fraction of the smoothed path's joint-space length
+    (summed |dq|, as `path_cost_rad`) in [0, 1]; None when neither gives a configuration."""
+    q = contact.get("q")
+    if q is not None and np.shape(q) == (6,) and np.all(np.isfinite(q)):
+        return np.asarray(q, float)
+    t = contact.get("t")
     path = np.asarray(getattr(out, "smoothed_path", np.zeros((0, 6))), float)
-    if len(path) >= 1 and 0.0 <= t <= 1.0:
-        s = t * (len(path) - 1)
-        k = min(int(s), len(path) - 2) if len(path) > 1 else 0
-        if len(path) == 1:
-            return path[0]
-        return path[k] + (s - k) * (path[k + 1] - path[k])
-    return None
+    if not isinstance(t, int | float) or not 0.0 <= t <= 1.0 or len(path) == 0:
+        return None
+    if len(path) == 1:
+        return path[0]
+    s = np.concatenate([[0.0], np.cumsum(np.abs(np.diff(path, axis=0)).sum(axis=1))])
+    target = t * s[-1]
+    return np.array([np.interp(target, s, path[:, j]) for j in range(path.shape[1])])
