@@ -283,7 +283,7 @@ def test_pick_planning_failure_exits_1(capsys):
         (["scene", "validate", ROOT / "README.md"], 2),
         (["scene", "show", POINTS], 0),
         (["bench", "table1", "--runs", "0"], 2),
-        (["serve", "--port", "0"], 2),
+        (["serve", "--port", "70000"], 2),  # 0 is any free port (issue 12, item 8)
         (["record", DEMO, "--out", "x.json"], 2),
         (["servo-sim", "--duration", "0.2"], 1),  # not converged in 0.2 s
     ],
