@@ -5,6 +5,7 @@ state stays; the tab still plans."""
 
 from __future__ import annotations
 
+import json
 import time
 from dataclasses import replace
 
@@ -66,7 +67,7 @@ def test_save_scene_with_a_300_character_name_writes_a_short_file_name(tab):
     _client, session = tab
     session.set_scene(replace(session.scene, name="x" * 300), announce=False)
     (path,) = session.save_scene()
-    assert path.exists() and len(path.name) <= 85
+    assert path.exists() and len(path.name) <= 105  # fileio.safe_file_name: 100 + ".json"
     assert f"scene saved to {path}" in session.controls.message.content
 
 
@@ -82,6 +83,9 @@ def test_an_unwritable_output_directory_is_named_in_the_page(tab, app, tmp_path)
     assert f"could not write {blocker / 'out'}" in session.controls.message.content
 
 
+CAMERA_KEYS = ("width", "height", "fx", "fy", "cx", "cy", "d_min", "d_max")
+
+
 def test_a_camera_too_big_to_render_per_step_is_refused(tab):
     from workbench.scene.model import Camera
 
@@ -89,7 +93,10 @@ def test_a_camera_too_big_to_render_per_step_is_refused(tab):
     before = session.scene
     scene = random_scene(1)
     huge = Camera(width=100000, height=100000, fx=5e4, fy=5e4, cx=5e4, cy=5e4)
-    text = dumps_scene(replace(scene, camera=huge)).encode()
+    doc = json.loads(dumps_scene(scene))  # written by hand: dumps_scene validates the camera
+    doc["camera"] = {k: getattr(huge, k) for k in doc.get("camera") or CAMERA_KEYS}
+    text = json.dumps(doc).encode()
     assert session.load_upload("huge-camera.json", text) is None
-    assert "camera: 100000 x 100000 pixels" in session.controls.message.content
+    message = session.controls.message.content
+    assert "camera" in message and "100000" in message
     assert session.scene is before

@@ -105,7 +105,7 @@ def test_pick_reports_its_phases_in_order(tab):
     if res.servo is not None:
         assert phases[3] == "servo" and len(session.last_stream.log) == len(res.servo.history.t)
     if res.status == "success":
-        assert phases[-1] == "approach"
+        assert phases[-2:] == ["approach", "done"]
 
 
 def test_the_progress_line_names_the_phase_and_the_time_left(tab):

@@ -276,7 +276,8 @@ def _pick(
             # [decision] The kernel's spheres stand up to a few mm off the arm, which with the
             # pick's clearances can close a narrow approach; by default the whole trial is
             # then run again with coal (exact, discretised). The plan's stats say which ran.
-            return pick(scene, method, seed, options=options, **params, checker="coal")
+            # The same watcher goes on hearing the retry (its repeated phases are not re-sent).
+            return _pick(scene, method, seed, options, phase, {**params, "checker": "coal"})
         return trial.failed(PickFailure.PLANNING_FAILED)
 
     # 4. Execute the timed path with the true joint angles, judged against the true scene.
@@ -377,8 +378,14 @@ class _Phases:
 
     def __init__(self, callback: ProgressCallback | None) -> None:
         self.callback = callback
+        self._reported: set[str] = set()
 
     def __call__(self, name: str) -> None:
+        # Phases only move forward: a trial run again (the coal retry) does not report its
+        # perceive and plan a second time.
+        if name in self._reported:
+            return
+        self._reported.add(name)
         report(
             self.callback, RunProgress(name, _PHASE_START[name], 0.0 if name == "done" else None)
         )

@@ -323,7 +323,9 @@ class Session:
             out_dir = check_output_dir(self.app.out_dir, "output directory")
         except ValueError as exc:  # OutputError: say so, still send the downloads
             out_dir = None
-            self.controls.show_message(f"could not write files: {exc} (sent as downloads only)")
+            self.controls.show_message(
+                f"could not write {self.app.out_dir} ({exc}); the files were sent as downloads"
+            )
         for name, data in files:
             if out_dir is not None:
                 try:
