@@ -54,6 +54,13 @@ def main() -> None:
         r = pick(scene, method="vs-irrt", seed=seed)
         kind = r.status
         line = f"seed {seed}: {kind}"
+        if r.failure == "planning_failed" and r.plan is not None and r.plan.endpoint is not None:
+            e = r.plan.endpoint
+            line += (
+                f" (X_end {e.status.value} after {e.attempts} shell positions, "
+                f"{e.ik_solutions} IK solutions, {e.rejected_in_collision} refused; "
+                f"checker {r.plan.stats.get('checker')})"
+            )
         if r.final_error_m is not None:
             line += f", final error {1e3 * r.final_error_m:.1f} mm"
         if r.servo is not None and r.servo.success:

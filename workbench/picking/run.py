@@ -323,7 +323,13 @@ def _pick(
         phase("approach")
         oMcam = robot.frame_pose(result.q, CAMERA)  # believed; the fruit is on its axis
         believed_center = oMcam[:3, 3] + float(result.history.depth[-1]) * oMcam[:3, 2]
-        final = cartesian_approach(robot, result.q, believed_center, d_bar)
+        # [decision] issue-13: in a dense cluster the straight slide from where the servo
+        # converged can brush a neighbour. It is checked against the known scene (the
+        # corridor world: the scene's obstacles without the target, at the pick's margin)
+        # before it is committed; if blocked, the camera first orbits the fruit (kept centred) to
+        # another line of approach with a free slide; if none is found, the pick fails
+        # without contact.
+        final = free_slide(robot, result.q, believed_center, d_bar, corridor.is_motion_valid)
         if final is None:
             return trial.failed(PickFailure.PLANNING_FAILED, execution=full, servo=result)
         duration = (float(result.history.depth[-1]) - d_bar) / opt.approach_speed
@@ -427,6 +433,86 @@ def cartesian_approach(
         q = solutions[0]
         rows.append(q)
     return np.array(rows)
+
+
+# When the straight slide is blocked: the camera orbits the fruit (kept on the optical axis, at
+# the same distance) by these tilts (rad) towards 8 azimuths, then slides from there. A turn
+# about the axis alone hardly moves the wrist links (the camera axis nearly is the wrist's).
+SLIDE_TILTS = tuple(np.radians(a) for a in (10.0, 20.0, 30.0))
+SLIDE_AZIMUTHS = 8
+ORBIT_STEP_RAD = np.radians(3.0)
+# A joint moving more than this between two steps means IK changed branch.
+MAX_IK_STEP_RAD = 0.5
+
+
+def free_slide(
+    robot: UR3,
+    q_from: np.ndarray,
+    fruit_center: np.ndarray,
+    d_bar: float,
+    is_motion_valid,
+) -> np.ndarray | None:
+    """The joint path (k, 6) of the final slide from q_from to the picking pose, every segment
+    free by `is_motion_valid` (the known world): the straight slide if it is free, else an
+    orbit about the fruit (SLIDE_TILTS x SLIDE_AZIMUTHS, in IK steps of 3 degrees) followed by
+    the straight slide from there; None if no candidate is free (or IK fails)."""
+    q_from = np.asarray(q_from, dtype=float)
+    oMcam = robot.frame_pose(q_from, CAMERA)
+    axis = fruit_center - oMcam[:3, 3]
+    distance = float(np.linalg.norm(axis))
+    axis /= distance
+    side = np.cross(axis, [0.0, 0.0, 1.0] if abs(axis[2]) < 0.9 else [1.0, 0.0, 0.0])
+    side /= np.linalg.norm(side)
+    up = np.cross(axis, side)
+    candidates = [(0.0, side)] + [
+        (tilt, np.cos(phi) * side + np.sin(phi) * up)
+        for tilt in SLIDE_TILTS
+        for phi in 2 * np.pi * np.arange(SLIDE_AZIMUTHS) / SLIDE_AZIMUTHS
+    ]
+    for tilt, towards in candidates:
+        orbit = _orbit(robot, q_from, oMcam[:3, :3], fruit_center, distance, axis, towards, tilt)
+        if orbit is None:
+            continue
+        q_there = orbit[-1] if len(orbit) else q_from
+        slide = cartesian_approach(robot, q_there, fruit_center, d_bar)
+        if slide is None:
+            continue
+        path = np.vstack([orbit, slide]) if len(orbit) else slide
+        chain = np.vstack([q_from, path])
+        if np.abs(np.diff(chain, axis=0)).max() > MAX_IK_STEP_RAD:
+            continue  # IK jumped to another branch: not a slide
+        if all(is_motion_valid(a, b) for a, b in zip(chain[:-1], chain[1:], strict=True)):
+            return path
+    return None
+
+
+def _orbit(
+    robot: UR3,
+    q_from: np.ndarray,
+    R: np.ndarray,
+    center: np.ndarray,
+    distance: float,
+    axis: np.ndarray,
+    towards: np.ndarray,
+    tilt: float,
+) -> np.ndarray | None:
+    """Joint configurations (k, 6) moving the camera on the sphere of `distance` about
+    `center`, its optical axis through the centre, from `axis` tilted by `tilt` towards the
+    unit vector `towards` (perpendicular to axis); k = 0 for no tilt; None if IK fails."""
+    n = int(np.ceil(tilt / ORBIT_STEP_RAD))
+    rows, q = [], q_from
+    for k in range(1, n + 1):
+        a = tilt * k / n
+        new_axis = np.cos(a) * axis + np.sin(a) * towards
+        pose = np.eye(4)
+        pose[:3, :3] = _aim(R, new_axis)
+        pose[:3, 3] = center - distance * new_axis
+        solutions = robot.ik_within_limits(pose, q_ref=q, frame=CAMERA)
+        if len(solutions) == 0:
+            return None
+        q = solutions[0]
+        rows.append(q)
+    return np.array(rows) if rows else np.zeros((0, len(q_from)))
 
 
 def _aim(R: np.ndarray, axis: np.ndarray) -> np.ndarray:
