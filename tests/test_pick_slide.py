@@ -1,0 +1,77 @@
+"""The final slide of a vs-irrt pick is checked against the known scene (issue-13, dense
+clusters): a slide that would brush an obstacle is replaced by a turn about the optical axis
+and a free slide, or refused."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from workbench.api import make_robot
+from workbench.picking.run import cartesian_approach, free_slide
+from workbench.robot.ur3 import CAMERA, TCP
+from workbench.scene import random_scene
+from workbench.scene.model import Sphere
+from workbench.world.arm import ArmWorld
+from workbench.world.shapes import sphere_obstacle
+
+MARGIN = 0.005
+
+
+@pytest.fixture(scope="module")
+def setup():
+    """The start pose of orchard scene 0, a fruit 12 cm down its optical axis, and a 1 cm
+    obstacle where the camera body ends the straight slide (a neighbour beside the picking
+    pose): the straight slide hits it, a camera that orbits the fruit first need not."""
+    scene = random_scene(0)
+    robot = make_robot(scene)
+    q0 = np.asarray(scene.robot.start, dtype=float)
+    cam = robot.frame_pose(q0, CAMERA)
+    centre = cam[:3, 3] + 0.12 * cam[:3, 2]
+    d_bar = float(robot.camera_M_tcp[2, 3])
+    straight = cartesian_approach(robot, q0, centre, d_bar)
+    blocker = robot.frame_pose(straight[-1], "camera_link")[:3, 3]
+    world = ArmWorld(
+        robot.copy(), [sphere_obstacle("blocker", Sphere(center=tuple(blocker), radius=0.01))], margin=MARGIN
+    )
+    return robot, q0, centre, d_bar, straight, world
+
+
+def test_the_straight_slide_is_blocked_by_the_obstacle(setup):
+    _, q0, _, _, straight, world = setup
+    chain = np.vstack([q0, straight])
+    assert world.is_state_valid(q0)
+    assert not all(world.is_motion_valid(a, b) for a, b in zip(chain[:-1], chain[1:]))
+
+
+def test_free_slide_orbits_the_fruit_and_ends_on_it(setup):
+    robot, q0, centre, d_bar, _, world = setup
+    path = free_slide(robot, q0, centre, d_bar, world.is_motion_valid)
+    assert path is not None
+    chain = np.vstack([q0, path])
+    assert all(world.is_motion_valid(a, b) for a, b in zip(chain[:-1], chain[1:]))
+    assert np.linalg.norm(robot.frame_pose(path[-1], TCP)[:3, 3] - centre) < 1e-4
+    # The arm still looks at the fruit : the camera's optical axis
+    # at the end points at the centre.
+    cam = robot.frame_pose(path[-1], CAMERA)
+    to_centre = (centre - cam[:3, 3]) / np.linalg.norm(centre - cam[:3, 3])
+    assert to_centre @ cam[:3, 2] > 1 - 1e-6
+
+
+def test_free_slide_keeps_the_straight_slide_when_it_is_free(setup):
+    robot, q0, centre, d_bar, straight, _ = setup
+    empty = ArmWorld(robot.copy(), [], margin=MARGIN)
+    path = free_slide(robot, q0, centre, d_bar, empty.is_motion_valid)
+    np.testing.assert_allclose(path, straight)
+
+
+def test_free_slide_refuses_when_every_line_of_approach_is_blocked(setup):
+    robot, q0, centre, d_bar, _, _ = setup
+    # A 3.5 cm ball 4.5 cm before the fruit: every slide ends with the camera 5.9 cm from the
+    # centre within 30 degrees of the axis, at most sqrt(5.9^2 + 4.5^2 - 2 5.9 4.5 cos 30) =
+    # 3.0 cm from the ball's centre, inside it; the start (camera 7.5 cm from it) is free.
+    axis = robot.frame_pose(q0, CAMERA)[:3, 2]
+    wall = sphere_obstacle("wall", Sphere(center=tuple(centre - 0.045 * axis), radius=0.035))
+    world = ArmWorld(robot.copy(), [wall], margin=MARGIN)
+    assert world.is_state_valid(q0)
+    assert free_slide(robot, q0, centre, d_bar, world.is_motion_valid) is None
