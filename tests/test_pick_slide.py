@@ -32,7 +32,9 @@ def setup():
     straight = cartesian_approach(robot, q0, centre, d_bar)
     blocker = robot.frame_pose(straight[-1], "camera_link")[:3, 3]
     world = ArmWorld(
-        robot.copy(), [sphere_obstacle("blocker", Sphere(center=tuple(blocker), radius=0.01))], margin=MARGIN
+        robot.copy(),
+        [sphere_obstacle("blocker", Sphere(center=tuple(blocker), radius=0.01))],
+        margin=MARGIN,
     )
     return robot, q0, centre, d_bar, straight, world
 
@@ -41,7 +43,7 @@ def test_the_straight_slide_is_blocked_by_the_obstacle(setup):
     _, q0, _, _, straight, world = setup
     chain = np.vstack([q0, straight])
     assert world.is_state_valid(q0)
-    assert not all(world.is_motion_valid(a, b) for a, b in zip(chain[:-1], chain[1:]))
+    assert not all(world.is_motion_valid(a, b) for a, b in zip(chain[:-1], chain[1:], strict=True))
 
 
 def test_free_slide_orbits_the_fruit_and_ends_on_it(setup):
@@ -49,9 +51,9 @@ def test_free_slide_orbits_the_fruit_and_ends_on_it(setup):
     path = free_slide(robot, q0, centre, d_bar, world.is_motion_valid)
     assert path is not None
     chain = np.vstack([q0, path])
-    assert all(world.is_motion_valid(a, b) for a, b in zip(chain[:-1], chain[1:]))
+    assert all(world.is_motion_valid(a, b) for a, b in zip(chain[:-1], chain[1:], strict=True))
     assert np.linalg.norm(robot.frame_pose(path[-1], TCP)[:3, 3] - centre) < 1e-4
-    # The arm still looks at the fruit : the camera's optical axis
+    # The arm still looks at the fruit: the camera's optical axis
     # at the end points at the centre.
     cam = robot.frame_pose(path[-1], CAMERA)
     to_centre = (centre - cam[:3, 3]) / np.linalg.norm(centre - cam[:3, 3])

@@ -66,7 +66,10 @@ class PickOptions:
     image, which cannot see what the fruit and leaves hide). margin / self_margin (m):
     clearance the planner keeps from obstacles / between the arm's own links, absorbing the
     joint error (not asked within 0.1 rad of the start). endpoint_tries: X_end candidates
-    sharing the planner's budget (`--param endpoint_tries=N` overrides it). success_tol_m:
+    sharing the planner's budget (`--param endpoint_tries=N` overrides it). slide_margin (m):
+    clearance the final slide of `vs-irrt` must keep from the known obstacles (the target
+    aside) to be committed; smaller than `margin`, since a neighbour 3 mm from the fruit is
+    normal in a dense cluster and the slide is short (issue-13). success_tol_m:
     final TCP error for a successful pick. approach_speed: open-loop approach speed (m/s).
     servo: the loop's options (d_bar is set where the fruit still fits the image); by default
     it renders only the fruit's neighbourhood after the first frame, which gives the same
@@ -77,6 +80,7 @@ class PickOptions:
     margin: float = 0.005
     self_margin: float = 0.003
     endpoint_tries: int = 3
+    slide_margin: float = 0.002
     success_tol_m: float = 0.01
     approach_speed: float = 0.05
     voxel: float = 0.02
@@ -89,7 +93,7 @@ class PickOptions:
             raise ValueError(f"world: {self.world!r} is not one of 'perceived', 'true'")
         if not (isinstance(self.endpoint_tries, int) and self.endpoint_tries >= 1):
             raise ValueError(f"endpoint_tries: {self.endpoint_tries!r} must be an integer >= 1")
-        for name in ("margin", "self_margin"):
+        for name in ("margin", "self_margin", "slide_margin"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and value >= 0):
                 raise ValueError(f"{name}: {value!r} must be a number >= 0 (m)")
@@ -234,11 +238,19 @@ def _pick(
     corridor = world_type.from_scene(
         estimated, robot.copy(), resolution=opt.resolution, include_target=False, margin=opt.margin
     )
+    slide_world = world_type.from_scene(
+        estimated,
+        robot.copy(),
+        resolution=opt.resolution,
+        include_target=False,
+        margin=opt.slide_margin,
+    )
     if opt.world == "perceived":
         keep = np.linalg.norm(seen.points_world - seen.fruit_center, axis=1) > (
             scene.target.radius + opt.voxel
         )
         corridor = corridor.with_octree(seen.points_world[keep], voxel=opt.voxel)
+        slide_world = slide_world.with_octree(seen.points_world[keep], voxel=opt.voxel)
 
     def approachable(q: np.ndarray) -> bool:
         line = cartesian_approach(robot, q, seen.fruit_center, d_bar)
@@ -325,11 +337,19 @@ def _pick(
         believed_center = oMcam[:3, 3] + float(result.history.depth[-1]) * oMcam[:3, 2]
         # [decision] issue-13: in a dense cluster the straight slide from where the servo
         # converged can brush a neighbour. It is checked against the known scene (the
-        # corridor world: the scene's obstacles without the target, at the pick's margin)
+        # scene's obstacles without the target, at `slide_margin`)
         # before it is committed; if blocked, the camera first orbits the fruit (kept centred) to
         # another line of approach with a free slide; if none is found, the pick fails
         # without contact.
-        final = free_slide(robot, result.q, believed_center, d_bar, corridor.is_motion_valid)
+        x_end_camera = robot.frame_position(q_end, CAMERA)
+        final = free_slide(
+            robot,
+            result.q,
+            believed_center,
+            d_bar,
+            slide_world.is_motion_valid,
+            lines=(x_end_camera,),
+        )
         if final is None:
             return trial.failed(PickFailure.PLANNING_FAILED, execution=full, servo=result)
         duration = (float(result.history.depth[-1]) - d_bar) / opt.approach_speed
@@ -451,11 +471,14 @@ def free_slide(
     fruit_center: np.ndarray,
     d_bar: float,
     is_motion_valid,
+    lines: tuple[np.ndarray, ...] = (),
 ) -> np.ndarray | None:
     """The joint path (k, 6) of the final slide from q_from to the picking pose, every segment
     free by `is_motion_valid` (the known world): the straight slide if it is free, else an
     orbit about the fruit (SLIDE_TILTS x SLIDE_AZIMUTHS, in IK steps of 3 degrees) followed by
-    the straight slide from there; None if no candidate is free (or IK fails)."""
+    the straight slide from there; None if no candidate is free (or IK fails). lines: camera
+    positions (3,) whose line to the fruit is tried first (the pick passes X_end's, whose
+    approach corridor was found free), the camera orbiting onto each at its own distance."""
     q_from = np.asarray(q_from, dtype=float)
     oMcam = robot.frame_pose(q_from, CAMERA)
     axis = fruit_center - oMcam[:3, 3]
@@ -464,7 +487,15 @@ def free_slide(
     side = np.cross(axis, [0.0, 0.0, 1.0] if abs(axis[2]) < 0.9 else [1.0, 0.0, 0.0])
     side /= np.linalg.norm(side)
     up = np.cross(axis, side)
-    candidates = [(0.0, side)] + [
+    preferred = []
+    for position in lines:
+        line = fruit_center - np.asarray(position, dtype=float)
+        line /= np.linalg.norm(line)
+        perpendicular = line - (line @ axis) * axis
+        if np.linalg.norm(perpendicular) > 1e-9:
+            tilt = float(np.arccos(np.clip(line @ axis, -1.0, 1.0)))
+            preferred.append((tilt, perpendicular / np.linalg.norm(perpendicular)))
+    candidates = [(0.0, side), *preferred] + [
         (tilt, np.cos(phi) * side + np.sin(phi) * up)
         for tilt in SLIDE_TILTS
         for phi in 2 * np.pi * np.arange(SLIDE_AZIMUTHS) / SLIDE_AZIMUTHS
