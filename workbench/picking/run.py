@@ -252,12 +252,15 @@ def _pick(
         corridor = corridor.with_octree(seen.points_world[keep], voxel=opt.voxel)
         slide_world = slide_world.with_octree(seen.points_world[keep], voxel=opt.voxel)
 
-    def approachable(q: np.ndarray) -> bool:
-        line = cartesian_approach(robot, q, seen.fruit_center, d_bar)
-        return line is not None and all(
-            corridor.is_motion_valid(a, b)
-            for a, b in zip(np.vstack([q, line])[:-1], line, strict=True)
-        )
+    def approachable_in(free_world):
+        def approachable(q: np.ndarray) -> bool:
+            line = cartesian_approach(robot, q, seen.fruit_center, d_bar)
+            return line is not None and all(
+                free_world.is_motion_valid(a, b)
+                for a, b in zip(np.vstack([q, line])[:-1], line, strict=True)
+            )
+
+        return approachable
 
     # 2-3. X_end around the estimated centre, then plan, shorten, smooth, time. A planner
     # that exhausts its share of the budget gets a fresh X_end (another sample of the shell),
@@ -265,8 +268,27 @@ def _pick(
     phase("plan")
     t0 = time.perf_counter()
     endpoints = endpoint_sequence(
-        estimated, robot, world.is_state_valid, q0, rng, endpoint_options, accept=approachable
+        estimated,
+        robot,
+        world.is_state_valid,
+        q0,
+        rng,
+        endpoint_options,
+        accept=approachable_in(corridor),
     )
+    if not endpoints[0].success:
+        # [decision] issue-13: in a dense cluster no approach corridor may keep the planner's
+        # margin from every neighbour; X_end is then sought again with the corridor at the
+        # slide's clearance (`slide_margin`), the one the final slide is held to anyway.
+        endpoints = endpoint_sequence(
+            estimated,
+            robot,
+            world.is_state_valid,
+            q0,
+            rng,
+            endpoint_options,
+            accept=approachable_in(slide_world),
+        )
     problem = Problem(
         scene=estimated,
         world=world,
