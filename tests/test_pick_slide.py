@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from workbench.api import make_robot
+from workbench.picking import pick
 from workbench.picking.run import cartesian_approach, free_slide
 from workbench.robot.ur3 import CAMERA, TCP
 from workbench.scene import random_scene
@@ -77,3 +78,20 @@ def test_free_slide_refuses_when_every_line_of_approach_is_blocked(setup):
     world = ArmWorld(robot.copy(), [wall], margin=MARGIN)
     assert world.is_state_valid(q0)
     assert free_slide(robot, q0, centre, d_bar, world.is_motion_valid) is None
+
+
+def test_dense_seed_0_no_longer_slides_into_a_neighbour():
+    # Before issue-13d this pick converged and then collided in the final slide; the slide is
+    # now checked against the known scene, and no free line was found: it fails untouched.
+    scene = random_scene(0, family="dense")
+    result = pick(scene, method="vs-irrt", seed=0)
+    assert result.servo is not None and result.servo.success
+    assert not result.collided
+
+
+def test_dense_seed_9_finds_an_endpoint_with_the_slide_clearance():
+    # Before issue-13d no X_end of this scene had an approach corridor at the planner's 5 mm
+    # margin (300 shell positions, every IK solution refused): planning_failed.
+    scene = random_scene(9, family="dense")
+    result = pick(scene, method="vs-irrt", seed=9)
+    assert result.plan is not None and result.plan.endpoint.success
