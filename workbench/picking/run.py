@@ -276,10 +276,12 @@ def _pick(
         endpoint_options,
         accept=approachable_in(corridor),
     )
-    if not endpoints[0].success:
+    if not endpoints[0].success and world_type is ArmWorld:
         # [decision] issue-13: in a dense cluster no approach corridor may keep the planner's
         # margin from every neighbour; X_end is then sought again with the corridor at the
-        # slide's clearance (`slide_margin`), the one the final slide is held to anyway.
+        # slide's clearance (`slide_margin`), the one the final slide is held to anyway. Only
+        # in the exact (coal) world, i.e. after the kernel's trial has been re-run with coal,
+        # so that a pick the coal re-run solved at the full margin keeps its answer.
         endpoints = endpoint_sequence(
             estimated,
             robot,
