@@ -66,7 +66,10 @@ class PickOptions:
     image, which cannot see what the fruit and leaves hide). margin / self_margin (m):
     clearance the planner keeps from obstacles / between the arm's own links, absorbing the
     joint error (not asked within 0.1 rad of the start). endpoint_tries: X_end candidates
-    sharing the planner's budget (`--param endpoint_tries=N` overrides it). success_tol_m:
+    sharing the planner's budget (`--param endpoint_tries=N` overrides it). slide_margin (m):
+    clearance the final slide of `vs-irrt` must keep from the known obstacles (the target
+    aside) to be committed; smaller than `margin`, since a neighbour 3 mm from the fruit is
+    normal in a dense cluster and the slide is short (issue-13). success_tol_m:
     final TCP error for a successful pick. approach_speed: open-loop approach speed (m/s).
     servo: the loop's options (d_bar is set where the fruit still fits the image); by default
     it renders only the fruit's neighbourhood after the first frame, which gives the same
@@ -77,6 +80,7 @@ class PickOptions:
     margin: float = 0.005
     self_margin: float = 0.003
     endpoint_tries: int = 3
+    slide_margin: float = 0.002
     success_tol_m: float = 0.01
     approach_speed: float = 0.05
     voxel: float = 0.02
@@ -89,7 +93,7 @@ class PickOptions:
             raise ValueError(f"world: {self.world!r} is not one of 'perceived', 'true'")
         if not (isinstance(self.endpoint_tries, int) and self.endpoint_tries >= 1):
             raise ValueError(f"endpoint_tries: {self.endpoint_tries!r} must be an integer >= 1")
-        for name in ("margin", "self_margin"):
+        for name in ("margin", "self_margin", "slide_margin"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and value >= 0):
                 raise ValueError(f"{name}: {value!r} must be a number >= 0 (m)")
@@ -234,18 +238,29 @@ def _pick(
     corridor = world_type.from_scene(
         estimated, robot.copy(), resolution=opt.resolution, include_target=False, margin=opt.margin
     )
+    slide_world = world_type.from_scene(
+        estimated,
+        robot.copy(),
+        resolution=opt.resolution,
+        include_target=False,
+        margin=opt.slide_margin,
+    )
     if opt.world == "perceived":
         keep = np.linalg.norm(seen.points_world - seen.fruit_center, axis=1) > (
             scene.target.radius + opt.voxel
         )
         corridor = corridor.with_octree(seen.points_world[keep], voxel=opt.voxel)
+        slide_world = slide_world.with_octree(seen.points_world[keep], voxel=opt.voxel)
 
-    def approachable(q: np.ndarray) -> bool:
-        line = cartesian_approach(robot, q, seen.fruit_center, d_bar)
-        return line is not None and all(
-            corridor.is_motion_valid(a, b)
-            for a, b in zip(np.vstack([q, line])[:-1], line, strict=True)
-        )
+    def approachable_in(free_world):
+        def approachable(q: np.ndarray) -> bool:
+            line = cartesian_approach(robot, q, seen.fruit_center, d_bar)
+            return line is not None and all(
+                free_world.is_motion_valid(a, b)
+                for a, b in zip(np.vstack([q, line])[:-1], line, strict=True)
+            )
+
+        return approachable
 
     # 2-3. X_end around the estimated centre, then plan, shorten, smooth, time. A planner
     # that exhausts its share of the budget gets a fresh X_end (another sample of the shell),
@@ -253,8 +268,29 @@ def _pick(
     phase("plan")
     t0 = time.perf_counter()
     endpoints = endpoint_sequence(
-        estimated, robot, world.is_state_valid, q0, rng, endpoint_options, accept=approachable
+        estimated,
+        robot,
+        world.is_state_valid,
+        q0,
+        rng,
+        endpoint_options,
+        accept=approachable_in(corridor),
     )
+    if not endpoints[0].success and world_type is ArmWorld:
+        # [decision] issue-13: in a dense cluster no approach corridor may keep the planner's
+        # margin from every neighbour; X_end is then sought again with the corridor at the
+        # slide's clearance (`slide_margin`), the one the final slide is held to anyway. Only
+        # in the exact (coal) world, i.e. after the kernel's trial has been re-run with coal,
+        # so that a pick the coal re-run solved at the full margin keeps its answer.
+        endpoints = endpoint_sequence(
+            estimated,
+            robot,
+            world.is_state_valid,
+            q0,
+            rng,
+            endpoint_options,
+            accept=approachable_in(slide_world),
+        )
     problem = Problem(
         scene=estimated,
         world=world,
@@ -324,7 +360,21 @@ def _pick(
         phase("approach")
         oMcam = robot.frame_pose(result.q, CAMERA)  # believed; the fruit is on its axis
         believed_center = oMcam[:3, 3] + float(result.history.depth[-1]) * oMcam[:3, 2]
-        final = cartesian_approach(robot, result.q, believed_center, d_bar)
+        # [decision] issue-13: in a dense cluster the straight slide from where the servo
+        # converged can brush a neighbour. It is checked against the known scene (the
+        # scene's obstacles without the target, at `slide_margin`)
+        # before it is committed; if blocked, the camera first orbits the fruit (kept centred) to
+        # another line of approach with a free slide; if none is found, the pick fails
+        # without contact.
+        x_end_camera = robot.frame_position(q_end, CAMERA)
+        final = free_slide(
+            robot,
+            result.q,
+            believed_center,
+            d_bar,
+            slide_world.is_motion_valid,
+            lines=(x_end_camera,),
+        )
         if final is None:
             return trial.failed(PickFailure.PLANNING_FAILED, execution=full, servo=result)
         duration = (float(result.history.depth[-1]) - d_bar) / opt.approach_speed
@@ -434,6 +484,97 @@ def cartesian_approach(
         q = solutions[0]
         rows.append(q)
     return np.array(rows)
+
+
+# When the straight slide is blocked: the camera orbits the fruit (kept on the optical axis, at
+# the same distance) by these tilts (rad) towards 8 azimuths, then slides from there. A turn
+# about the axis alone hardly moves the wrist links (the camera axis nearly is the wrist's).
+SLIDE_TILTS = tuple(np.radians(a) for a in (10.0, 20.0, 30.0))
+SLIDE_AZIMUTHS = 8
+ORBIT_STEP_RAD = np.radians(3.0)
+# A joint moving more than this between two steps means IK changed branch.
+MAX_IK_STEP_RAD = 0.5
+
+
+def free_slide(
+    robot: UR3,
+    q_from: np.ndarray,
+    fruit_center: np.ndarray,
+    d_bar: float,
+    is_motion_valid,
+    lines: tuple[np.ndarray, ...] = (),
+) -> np.ndarray | None:
+    """The joint path (k, 6) of the final slide from q_from to the picking pose, every segment
+    free by `is_motion_valid` (the known world): the straight slide if it is free, else an
+    orbit about the fruit (SLIDE_TILTS x SLIDE_AZIMUTHS, in IK steps of 3 degrees) followed by
+    the straight slide from there; None if no candidate is free (or IK fails). lines: camera
+    positions (3,) whose line to the fruit is tried first (the pick passes X_end's, whose
+    approach corridor was found free), the camera orbiting onto each at its own distance."""
+    q_from = np.asarray(q_from, dtype=float)
+    oMcam = robot.frame_pose(q_from, CAMERA)
+    axis = fruit_center - oMcam[:3, 3]
+    distance = float(np.linalg.norm(axis))
+    axis /= distance
+    side = np.cross(axis, [0.0, 0.0, 1.0] if abs(axis[2]) < 0.9 else [1.0, 0.0, 0.0])
+    side /= np.linalg.norm(side)
+    up = np.cross(axis, side)
+    preferred = []
+    for position in lines:
+        line = fruit_center - np.asarray(position, dtype=float)
+        line /= np.linalg.norm(line)
+        perpendicular = line - (line @ axis) * axis
+        if np.linalg.norm(perpendicular) > 1e-9:
+            tilt = float(np.arccos(np.clip(line @ axis, -1.0, 1.0)))
+            preferred.append((tilt, perpendicular / np.linalg.norm(perpendicular)))
+    candidates = [(0.0, side), *preferred] + [
+        (tilt, np.cos(phi) * side + np.sin(phi) * up)
+        for tilt in SLIDE_TILTS
+        for phi in 2 * np.pi * np.arange(SLIDE_AZIMUTHS) / SLIDE_AZIMUTHS
+    ]
+    for tilt, towards in candidates:
+        orbit = _orbit(robot, q_from, oMcam[:3, :3], fruit_center, distance, axis, towards, tilt)
+        if orbit is None:
+            continue
+        q_there = orbit[-1] if len(orbit) else q_from
+        slide = cartesian_approach(robot, q_there, fruit_center, d_bar)
+        if slide is None:
+            continue
+        path = np.vstack([orbit, slide]) if len(orbit) else slide
+        chain = np.vstack([q_from, path])
+        if np.abs(np.diff(chain, axis=0)).max() > MAX_IK_STEP_RAD:
+            continue  # IK jumped to another branch: not a slide
+        if all(is_motion_valid(a, b) for a, b in zip(chain[:-1], chain[1:], strict=True)):
+            return path
+    return None
+
+
+def _orbit(
+    robot: UR3,
+    q_from: np.ndarray,
+    R: np.ndarray,
+    center: np.ndarray,
+    distance: float,
+    axis: np.ndarray,
+    towards: np.ndarray,
+    tilt: float,
+) -> np.ndarray | None:
+    """Joint configurations (k, 6) moving the camera on the sphere of `distance` about
+    `center`, its optical axis through the centre, from `axis` tilted by `tilt` towards the
+    unit vector `towards` (perpendicular to axis); k = 0 for no tilt; None if IK fails."""
+    n = int(np.ceil(tilt / ORBIT_STEP_RAD))
+    rows, q = [], q_from
+    for k in range(1, n + 1):
+        a = tilt * k / n
+        new_axis = np.cos(a) * axis + np.sin(a) * towards
+        pose = np.eye(4)
+        pose[:3, :3] = _aim(R, new_axis)
+        pose[:3, 3] = center - distance * new_axis
+        solutions = robot.ik_within_limits(pose, q_ref=q, frame=CAMERA)
+        if len(solutions) == 0:
+            return None
+        q = solutions[0]
+        rows.append(q)
+    return np.array(rows) if rows else np.zeros((0, len(q_from)))
 
 
 def _aim(R: np.ndarray, axis: np.ndarray) -> np.ndarray:
