@@ -95,7 +95,7 @@ class OriginPolicy:
         """The origins of pages this server itself serves to a client that connected to
         local_address:port."""
         hosts = {_host_part(local_address)}
-        if self.host not in ("", "0.0.0.0", "::"):
+        if self.host and not _is_unspecified(self.host):  # a wildcard bind names no host
             hosts.add(_host_part(self.host))
         if any(_is_loopback(h) for h in hosts):
             hosts.update(LOOPBACK_NAMES)
@@ -149,3 +149,11 @@ def checking(policy: OriginPolicy) -> Iterator[None]:
             yield
         finally:
             ws_server.serve = original  # type: ignore[misc]
+
+
+def _is_unspecified(host: str) -> bool:
+    """True for the wildcard addresses a server binds to on every interface (IPv4 or IPv6)."""
+    try:
+        return ipaddress.ip_address(host.strip("[]")).is_unspecified
+    except ValueError:  # a name, not an address
+        return False
