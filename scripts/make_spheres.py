@@ -1,8 +1,7 @@
 """Derive the conservative sphere model of the UR3 (camera and gripper included) from the
 collision primitives of assets/ur3/ur3.urdf, and write assets/ur3/spheres.json.
 
-    .venv/bin/python scripts/make_spheres.py [--pad 0.003] [--face-pad 0.008] [--cell 0.020]
-        [--box-pad 0.005]
+    .venv/bin/python scripts/make_spheres.py [--pad 0.003] [--face-pad 0.008] [--cell 0.020] [--box-pad 0.005]
 
 Every collision shape lies inside the union of its spheres, by construction:
 - cylinder (radius a, length h, axis z), a core and two end zones:
@@ -89,7 +88,7 @@ def disc_cover(a: float, cell: float) -> list[tuple[float, float, float]]:
     circles = [(0.0, 0.0, cell)]
     rings = math.ceil((a - cell) / cell)
     bounds = cell + (a - cell) * np.arange(rings + 1) / rings
-    for r0, r1 in zip(bounds[:-1], bounds[1:], strict=True):
+    for r0, r1 in zip(bounds[:-1], bounds[1:]):
         rho = 0.5 * (r0 + r1)
         m = 2
         while True:
