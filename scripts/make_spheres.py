@@ -1,24 +1,13 @@
 """Derive the conservative sphere model of the UR3 (camera and gripper included) from the
 collision primitives of assets/ur3/ur3.urdf, and write assets/ur3/spheres.json.
 
-    .venv/bin/python scripts/make_spheres.py [--pad 0.003] [--face-pad 0.008] [--cell 0.020] [--box-pad 0.005]
+    .venv/bin/python scripts/make_spheres.py [--pad 0.003] [--box-pad 0.005]
 
 Every collision shape lies inside the union of its spheres, by construction:
-- cylinder (radius a, length h, axis z), a core and two end zones:
-  core: axis spheres of radius a + pad at spacing 2 b, b = sqrt((a + pad)^2 - a^2); a point
-  with rho <= a and |z - z_i| <= b lies within sqrt(a^2 + b^2) = a + pad of centre i. These
-  reach a + pad - b past the core, so the core stops that far, less face_pad, short of each
-  end face (one axis sphere over a whole end face would bulge about a beyond it).
-  end zones (the rest, thickness t_zone at each end): the disc is covered by circles (a
-  centre circle of radius `cell`, then annuli [r0, r1] of width <= cell, each cut into m
-  equal sectors of half-angle theta = pi/m, one circle per sector centred at radius
-  (r0 + r1)/2 on the sector's bisector, radius rc = the largest distance to the sector's four
-  corners, m the least with rc <= cell). That circle holds its whole sector: the squared
-  distance r^2 + rho^2 - 2 r rho cos(phi) grows with |phi| <= theta <= pi/2 and is convex in
-  r, so its maximum is at a corner. The zone is cut into layers of thickness t <= cell; each
-  (circle, layer) cell gets the sphere at (circle centre, layer centre) of radius
-  hypot(rc, t/2), which holds the cell (within rc across, within t/2 along the axis). Cells
-  tile the zone; circles and layers tile the disc and the zone.
+- cylinder (radius a, length h, axis z): n = ceil(h / s_max) spheres on the axis at
+  z_i = -h/2 + (i + 1/2) h/n, radius R = sqrt(a^2 + (h/(2n))^2), where s_max is the spacing
+  at which R = a + pad. A point of the cylinder (rho <= a, |z| <= h/2) lies in the slab of some
+  i with |z - z_i| <= h/(2n), so its distance to that centre is <= sqrt(a^2 + (h/(2n))^2) = R.
 - box (full edges e): split into n_k equal sub-boxes per axis, each covered by its circumscribed
   sphere (centre the sub-box centre, radius half its diagonal), which holds every point of the
   sub-box; the sub-boxes tile the box. n_k grows (the longest sub-box edge first) until a
@@ -80,53 +69,17 @@ def collision_shapes(urdf_path: Path) -> dict[str, list[dict]]:
     return shapes
 
 
-def disc_cover(a: float, cell: float) -> list[tuple[float, float, float]]:
-    """Circles (x, y, r) covering the disc of radius a: a centre circle of radius `cell`, then
-    annuli of width <= cell, each cut into m equal sectors, one circle per sector (docstring)."""
-    if a <= cell:
-        return [(0.0, 0.0, a)]
-    circles = [(0.0, 0.0, cell)]
-    rings = math.ceil((a - cell) / cell)
-    bounds = cell + (a - cell) * np.arange(rings + 1) / rings
-    for r0, r1 in zip(bounds[:-1], bounds[1:]):
-        rho = 0.5 * (r0 + r1)
-        m = 2
-        while True:
-            theta = math.pi / m
-            rc = max(math.hypot(r * math.cos(theta) - rho, r * math.sin(theta)) for r in (r0, r1))
-            if rc <= cell:
-                break
-            m += 1
-        for k in range(m):
-            phi = 2 * math.pi * k / m
-            circles.append((rho * math.cos(phi), rho * math.sin(phi), rc))
-    return circles
-
-
-def cylinder_spheres(shape: dict, pad: float, face_pad: float, cell: float) -> np.ndarray:
-    """(n, 4) spheres (x, y, z, r) in the link frame covering a cylinder (module docstring):
-    axis spheres over a core set back from the end faces, cells in the two end zones."""
+def cylinder_spheres(shape: dict, pad: float) -> np.ndarray:
+    """(n, 4) spheres (x, y, z, r) in the link frame covering a cylinder (module docstring)."""
     a, h = shape["radius"], shape["length"]
-    half = math.sqrt((a + pad) ** 2 - a**2)  # axis sphere: radius a + pad, slab 2 half
-    axis_radius = math.sqrt(a**2 + half**2)
-    setback = max(0.0, axis_radius - half - face_pad)  # axis spheres' reach past the core
-    n = max(0, math.floor((h - 2 * setback) / (2 * half)))
-    local = []
-    z = (np.arange(n) - (n - 1) / 2) * 2 * half
-    local += [(0.0, 0.0, zi, axis_radius) for zi in z]
-    zone = (h - 2 * n * half) / 2  # each end zone's thickness (>= setback)
-    if zone > 1e-12:
-        circles = disc_cover(a, cell)
-        layers = max(1, math.ceil(zone / cell))
-        t = zone / layers
-        for side in (-1.0, 1.0):
-            for k in range(layers):
-                zc = side * (h / 2 - (k + 0.5) * t)
-                local += [(x, y, zc, math.hypot(r, t / 2)) for x, y, r in circles]
-    loc = np.asarray(local)
-    pts = np.column_stack([loc[:, :3], np.ones(len(loc))])
-    centres = (shape["pose"] @ pts.T).T[:, :3]
-    return np.column_stack([centres, loc[:, 3] + RADIUS_GUARD])
+    s_max = 2.0 * math.sqrt((a + pad) ** 2 - a**2)
+    n = max(1, math.ceil(h / s_max))
+    half = h / (2 * n)
+    radius = math.sqrt(a**2 + half**2) + RADIUS_GUARD
+    z = -h / 2 + (np.arange(n) + 0.5) * (h / n)
+    local = np.column_stack([np.zeros(n), np.zeros(n), z, np.ones(n)])
+    centres = (shape["pose"] @ local.T).T[:, :3]
+    return np.column_stack([centres, np.full(n, radius)])
 
 
 def box_spheres(shape: dict, pad: float) -> np.ndarray:
@@ -175,8 +128,6 @@ def padding(spheres: np.ndarray, shapes: list[dict], rng: np.random.Generator) -
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--pad", type=float, default=0.003, help="cylinders' radial pad (m)")
-    parser.add_argument("--face-pad", type=float, default=0.008, help="end faces' pad (m)")
-    parser.add_argument("--cell", type=float, default=0.020, help="end-zone cell size (m)")
     parser.add_argument("--box-pad", type=float, default=0.005, help="boxes' face pad (m)")
     parser.add_argument("--out", type=Path, default=OUT)
     args = parser.parse_args()
@@ -185,7 +136,7 @@ def main() -> None:
     print(f"{'link':16s} {'spheres':>7s} {'pad max (mm)':>12s} {'pad mean (mm)':>13s}")
     for link, shapes in collision_shapes(URDF_PATH).items():
         parts = [
-            cylinder_spheres(s, args.pad, args.face_pad, args.cell)
+            cylinder_spheres(s, args.pad)
             if s["type"] == "cylinder"
             else box_spheres(s, args.box_pad)
             for s in shapes
@@ -204,12 +155,7 @@ def main() -> None:
     document = {
         "format": FORMAT,
         "source": "assets/ur3/ur3.urdf (collision primitives), by scripts/make_spheres.py",
-        "parameters": {
-            "pad_m": args.pad,
-            "face_pad_m": args.face_pad,
-            "cell_m": args.cell,
-            "box_pad_m": args.box_pad,
-        },
+        "parameters": {"pad_m": args.pad, "box_pad_m": args.box_pad},
         "frame": "each link's own frame (URDF link origin); spheres are [x, y, z, radius] in m",
         "parts": "the spheres of one collision shape follow each other; parts counts them",
         "links": links,
