@@ -45,6 +45,23 @@ def deepest_penetration(world: ArmWorld, path: np.ndarray) -> tuple[float, tuple
     return worst, pair
 
 
+def _endpoint_report(problem) -> str:
+    """Which of start and goal this checker calls free, coal's verdict, and (kernel) the
+    clearances in mm to the world and between links: where a padded kernel loses a scene."""
+    coal = ArmWorld.from_scene(problem.scene)
+    parts = []
+    for name, q in (("start", problem.start), ("goal", problem.goal)):
+        if q is None:
+            parts.append(f"{name} none")
+            continue
+        text = f"{name} {problem.world.is_state_valid(q)}/coal {coal.is_state_valid(q)}"
+        if hasattr(problem.world, "clearances"):
+            world_mm, self_mm = (1e3 * c for c in problem.world.clearances(q))
+            text += f" (kernel world {world_mm:.1f} mm, self {self_mm:.1f} mm)"
+        parts.append(text)
+    return ", ".join(parts)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--planner", default="irrt")
@@ -63,7 +80,10 @@ def main() -> None:
             np.random.default_rng(case.seed),
         )
         solved += result.success
-        if not result.success or independent_recheck(case.problem, result.smoothed_path):
+        if not result.success:
+            print(f"scene {case.seed}: not solved; {_endpoint_report(case.problem)}")
+            continue
+        if independent_recheck(case.problem, result.smoothed_path):
             continue
         fine = ArmWorld.from_scene(case.problem.scene, resolution=FINE_RESOLUTION)
         worst, pair = deepest_penetration(fine, result.smoothed_path)
