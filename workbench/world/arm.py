@@ -43,6 +43,17 @@ def _disabled_link_pairs(srdf_path: str) -> frozenset[frozenset[str]]:
     )
 
 
+def check_world_options(resolution: float, margin: float, self_margin: float) -> None:
+    """The options every arm world shares (coal's and the kernel's): ValueError naming the
+    first one out of range."""
+    if not resolution > 0.0:
+        raise ValueError(f"resolution: must be > 0 rad, got {resolution!r}")
+    if not margin >= 0.0:
+        raise ValueError(f"margin: must be >= 0 m, got {margin!r}")
+    if not self_margin >= 0.0:
+        raise ValueError(f"self_margin: must be >= 0 m, got {self_margin!r}")
+
+
 class ArmWorld:
     """State and motion validity of the UR3 in a world of obstacles.
 
@@ -69,13 +80,8 @@ class ArmWorld:
         links (coal's security margin). exempt (6,), exempt_radius (rad): states within that
         max-norm joint distance of `exempt` (where the robot stands at the start, known free)
         are checked without the clearances, so a start nearer than them can still leave."""
-        if not resolution > 0.0:
-            raise ValueError(f"resolution: must be > 0 rad, got {resolution!r}")
-        if not margin >= 0.0:
-            raise ValueError(f"margin: must be >= 0 m, got {margin!r}")
+        check_world_options(resolution, margin, self_margin)
         self.margin = float(margin)
-        if not self_margin >= 0.0:
-            raise ValueError(f"self_margin: must be >= 0 m, got {self_margin!r}")
         self.self_margin = float(self_margin)
         self.exempt = None if exempt is None else np.asarray(exempt, dtype=float).copy()
         self.exempt_radius = float(exempt_radius)

@@ -22,7 +22,7 @@ from workbench.kernel import arm as K
 from workbench.kernel.geometry import BOX, CAPSULE, RECORD, SPHERE, bounding_boxes, build_grid
 from workbench.robot.ur3 import UR3, pose_from_xyz_rpy
 from workbench.scene.model import Scene
-from workbench.world.arm import DEFAULT_RESOLUTION, ArmWorld
+from workbench.world.arm import DEFAULT_RESOLUTION, ArmWorld, check_world_options
 from workbench.world.shapes import (
     Obstacle,
     box_obstacle,
@@ -182,12 +182,7 @@ class KernelWorld:
         """As `ArmWorld`: margin / self_margin (m) inflate the spheres against the world / each
         other; states within `exempt_radius` (rad, max norm) of `exempt` are checked without
         them. resolution (rad) is the coal recheck's and smoothing's, not the kernel's."""
-        if not resolution > 0.0:
-            raise ValueError(f"resolution: must be > 0 rad, got {resolution!r}")
-        if not margin >= 0.0:
-            raise ValueError(f"margin: must be >= 0 m, got {margin!r}")
-        if not self_margin >= 0.0:
-            raise ValueError(f"self_margin: must be >= 0 m, got {self_margin!r}")
+        check_world_options(resolution, margin, self_margin)
         self.robot = robot
         self.obstacles = obstacles if isinstance(obstacles, SceneObstacles) else list(obstacles)
         self.resolution = float(resolution)
