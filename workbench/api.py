@@ -326,18 +326,6 @@ def plan(
         callback=callback,
         callback_every=callback_every,
     )
-    if (
-        result.status == "start_in_collision"
-        and "checker" not in params
-        and result.stats.get("checker") == "kernel"
-    ):
-        # [decision] The kernel's spheres stand a few mm off the arm, so a start that coal
-        # finds free (scenes are generated with coal) can touch under the kernel, and then no
-        # edge can leave it. By default such a run is planned with coal (stats: `checker`).
-        return plan(
-            scene, planner, seed, world=world, callback=callback,
-            callback_every=callback_every, **params, checker="coal",
-        )  # fmt: skip
     if problem.world_kind == "perceived":
         result.stats.update(true_world_stats(scene, result))
     return result

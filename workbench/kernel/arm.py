@@ -17,10 +17,12 @@ clearances are (L + P,): per link, its smallest sphere-to-obstacle distance minu
 margin (capped at `cap`: farther obstacles are not searched); per self pair, the smallest
 sphere-to-sphere distance minus the self margin.
 
-params (25,): margin_world, margin_self, exempt_radius (< 0: none), cap, coarse, min_step,
-exempt q (6), lower (6), upper (6), coarse_self. A part (or part pair) whose bounding spheres
-are farther apart than coarse (coarse_self) takes that distance as its clearance, a lower bound,
-without measuring sphere by sphere. counts (2,): states checked, edges checked (incremented).
+params (25,) or (25 + L + P,): margin_world, margin_self, exempt_radius (< 0: none), cap,
+coarse, min_step, exempt q (6), lower (6), upper (6), coarse_self; then optionally one depth gate
+per clearance (a clearance below minus its gate means the true shapes collide, so edges tell
+COLLISION from TOUCH). A part (or part pair) whose bounding spheres are farther apart than
+coarse (coarse_self) takes that distance as its clearance, a lower bound, without measuring
+sphere by sphere. counts (2,): states checked, edges checked (incremented).
 
 Certified edges: along q(t) = q0 + t (q1 - q0) a point at distance rho_j from joint j's axis
 moves at most sum_j |dq_j| rho_j per unit t (each joint's rotation moves it at most
@@ -40,9 +42,13 @@ import numpy as np
 
 from workbench.kernel.geometry import point_distance
 
-FREE, COLLISION, UNCERTIFIED = 0, 1, 2
+# An edge's status. With depth gates in params (below) COLLISION means the true shapes collide
+# at a checked state and TOUCH that only the spheres do there; without them every sphere
+# contact is a COLLISION.
+FREE, COLLISION, UNCERTIFIED, TOUCH = 0, 1, 2, 3
 BIG = 1e9
 MAX_NODES = 1024  # states per edge; beyond it the edge is UNCERTIFIED (invalid)
+HEAD = 25  # params before the optional per-clearance depth gates
 
 
 @numba.njit(cache=True)
@@ -236,13 +242,35 @@ def check_state(
 
 
 @numba.njit(cache=True)
+def _contact(
+    q, frames0, axes, sph, link_i, link_bound, self_pairs, obs, grid_f, grid_i, cell_start,
+    cell_items, global_items, stamp, params, exempt, clear, T, centres, bounds,
+) -> int:  # fmt: skip
+    """The status of a state whose spheres touch something: COLLISION when some clearance is
+    deeper than its gate params[HEAD + i] (the padding: the true shape is inside the obstacle
+    too), else TOUCH; COLLISION when params carry no gates."""
+    if params.shape[0] == HEAD:
+        return COLLISION
+    state_clearance(
+        q, frames0, axes, sph, link_i, link_bound, self_pairs, obs, grid_f, grid_i, cell_start,
+        cell_items, global_items, stamp, params, exempt, False, clear, T, centres, bounds,
+    )  # fmt: skip
+    for i in range(clear.shape[0]):
+        if clear[i] < -params[HEAD + i]:
+            return COLLISION
+    return TOUCH
+
+
+@numba.njit(cache=True)
 def check_edge(
     q0, q1, frames0, axes, sph, link_i, link_bound, self_pairs, rho_world, rho_self, obs,
     grid_f, grid_i, cell_start, cell_items, global_items, stamp, params, counts, work,
 ) -> int:  # fmt: skip
-    """FREE when every configuration on q0 -> q1 is certified free, COLLISION when a checked
-    state collides (q1 first, then q0, then midpoints breadth first), else UNCERTIFIED.
-    work (MAX_NODES, L + P): room for the checked states' clearances (allocated once)."""
+    """FREE when every configuration on q0 -> q1 is certified free, COLLISION (or TOUCH) when
+    a checked state collides (q1 first, then q0, then midpoints breadth first), else
+    UNCERTIFIED.
+    work (MAX_NODES + 1, L + P): room for the checked states' clearances (allocated once);
+    work[MAX_NODES, 0] is set to the t of the state whose spheres touched (COLLISION, TOUCH)."""
     counts[1] += 1
     if not _within_limits(q1, params) or not _within_limits(q0, params):
         counts[0] += 1
@@ -277,7 +305,12 @@ def check_edge(
             cell_start, cell_items, global_items, stamp, params, exempt[node], True,
             clear[node], T, centres, bounds,
         ):  # fmt: skip
-            return COLLISION
+            work[MAX_NODES, 0] = t_of[node]
+            return _contact(
+                q, frames0, axes, sph, link_i, link_bound, self_pairs, obs, grid_f, grid_i,
+                cell_start, cell_items, global_items, stamp, params, exempt[node], clear[node],
+                T, centres, bounds,
+            )  # fmt: skip
     n_nodes = 2
     seg[0, 0], seg[0, 1] = 1, 0
     head, tail = 0, 1
@@ -311,7 +344,12 @@ def check_edge(
             cell_start, cell_items, global_items, stamp, params, exempt[mid], True,
             clear[mid], T, centres, bounds,
         ):  # fmt: skip
-            return COLLISION
+            work[MAX_NODES, 0] = t_of[mid]
+            return _contact(
+                q, frames0, axes, sph, link_i, link_bound, self_pairs, obs, grid_f, grid_i,
+                cell_start, cell_items, global_items, stamp, params, exempt[mid], clear[mid],
+                T, centres, bounds,
+            )  # fmt: skip
         seg[tail, 0], seg[tail, 1] = a, mid
         seg[tail + 1, 0], seg[tail + 1, 1] = mid, b
         tail += 2
@@ -368,6 +406,34 @@ def _mark_near(obs, o, cx, cy, cz, radius, sph, centres, s0, s1, delta, near) ->
             return
 
 
+@numba.njit(cache=True, inline="always")  # no reference counting per call
+def _mark_part_near(
+    k, centres, bounds, sph, link_i, link_bound, obs, grid_f, grid_i, cell_start, cell_items,
+    global_items, delta, near,
+) -> None:  # fmt: skip
+    """Set near[o] for every obstacle o within `delta` of some sphere of part k (placed)."""
+    s0, s1 = link_i[k, 0], link_i[k, 1]
+    cx, cy, cz, radius = bounds[k, 0], bounds[k, 1], bounds[k, 2], link_bound[k, 3]
+    for g in range(global_items.shape[0]):
+        _mark_near(obs, global_items[g], cx, cy, cz, radius, sph, centres, s0, s1, delta, near)
+    if cell_items.shape[0] == 0:
+        return
+    nx, ny, nz = grid_i[0], grid_i[1], grid_i[2]
+    reach = radius + delta
+    x0, x1 = _cell_range(cx, reach, grid_f[0], grid_f[3], nx)
+    y0, y1 = _cell_range(cy, reach, grid_f[1], grid_f[3], ny)
+    z0, z1 = _cell_range(cz, reach, grid_f[2], grid_f[3], nz)
+    for z in range(z0, z1 + 1):
+        for y in range(y0, y1 + 1):
+            for x in range(x0, x1 + 1):
+                c = x + nx * (y + ny * z)
+                for e in range(cell_start[c], cell_start[c + 1]):
+                    _mark_near(
+                        obs, cell_items[e], cx, cy, cz, radius, sph, centres, s0, s1, delta,
+                        near,
+                    )  # fmt: skip
+
+
 @numba.njit(cache=True)
 def obstacles_near(
     states, frames0, axes, sph, link_i, link_bound, obs, grid_f, grid_i, cell_start,
@@ -378,29 +444,70 @@ def obstacles_near(
     L, m = link_i.shape[0], sph.shape[0]
     T, centres, bounds = np.empty((7, 3, 4)), np.empty((m, 3)), np.empty((L, 3))
     near = np.zeros(obs.shape[0], dtype=np.bool_)
-    nx, ny, nz = grid_i[0], grid_i[1], grid_i[2]
     for i in range(states.shape[0]):
         forward(states[i], frames0, axes, sph, link_i, link_bound, T, centres, bounds)
         for k in range(L):
-            cx, cy, cz, radius = bounds[k, 0], bounds[k, 1], bounds[k, 2], link_bound[k, 3]
-            s0, s1 = link_i[k, 0], link_i[k, 1]
-            for g in range(global_items.shape[0]):
-                _mark_near(
-                    obs, global_items[g], cx, cy, cz, radius, sph, centres, s0, s1, delta, near
-                )
-            if cell_items.shape[0] == 0:
-                continue
-            reach = radius + delta
-            x0, x1 = _cell_range(cx, reach, grid_f[0], grid_f[3], nx)
-            y0, y1 = _cell_range(cy, reach, grid_f[1], grid_f[3], ny)
-            z0, z1 = _cell_range(cz, reach, grid_f[2], grid_f[3], nz)
-            for z in range(z0, z1 + 1):
-                for y in range(y0, y1 + 1):
-                    for x in range(x0, x1 + 1):
-                        c = x + nx * (y + ny * z)
-                        for e in range(cell_start[c], cell_start[c + 1]):
-                            o = cell_items[e]
-                            _mark_near(
-                                obs, o, cx, cy, cz, radius, sph, centres, s0, s1, delta, near
-                            )
+            _mark_part_near(
+                k, centres, bounds, sph, link_i, link_bound, obs, grid_f, grid_i, cell_start,
+                cell_items, global_items, delta, near,
+            )  # fmt: skip
     return near
+
+
+@numba.njit(cache=True)
+def part_obstacles(
+    k, centres, bounds, sph, link_i, link_bound, obs, grid_f, grid_i, cell_start, cell_items,
+    global_items, delta,
+) -> np.ndarray:  # fmt: skip
+    """Indices of the obstacles within `delta` of some sphere of part k, its centres and bound
+    placed at one state (by `forward`): the only obstacles whose true distance to the part can
+    be below delta, as its true shape lies inside the spheres (the exact fallback's query)."""
+    near = np.zeros(obs.shape[0], dtype=np.bool_)
+    _mark_part_near(
+        k, centres, bounds, sph, link_i, link_bound, obs, grid_f, grid_i, cell_start,
+        cell_items, global_items, delta, near,
+    )  # fmt: skip
+    return np.nonzero(near)[0]
+
+
+@numba.njit(cache=True)
+def segment_failing(a_clear, a_exact, b_clear, b_exact, unit_spheres, unit_exact, a_shift,
+                    b_shift, length, out) -> int:  # fmt: skip
+    """The clearances (indices into out, their count returned) that do not certify a segment of
+    `length` (in t), the exact fallback's test. At each end an entry's clearance is its exact
+    (true-shape) value where known (not NaN, with the unit_exact motion bound), else the
+    spheres' (unit_spheres), less the end's shift (an exempt end's missing margin). A clearance
+    c with bound u per unit t lasts c / u; the entry certifies the segment when both ends are
+    clear and together last longer than it."""
+    n = 0
+    for i in range(a_clear.shape[0]):
+        known_a, known_b = not math.isnan(a_exact[i]), not math.isnan(b_exact[i])
+        ca = (a_exact[i] if known_a else a_clear[i]) - a_shift[i]
+        cb = (b_exact[i] if known_b else b_clear[i]) - b_shift[i]
+        ua = unit_exact[i] if known_a else unit_spheres[i]
+        ub = unit_exact[i] if known_b else unit_spheres[i]
+        if ca <= 0.0 or cb <= 0.0:
+            out[n] = i
+            n += 1
+            continue
+        lasts = (ca / ua if ua > 0.0 else BIG) + (cb / ub if ub > 0.0 else BIG)
+        if not lasts > length:
+            out[n] = i
+            n += 1
+    return n
+
+
+@numba.njit(cache=True)
+def part_poses(T, link_i, placements, out) -> None:
+    """out[k] (3, 4): part k's shape pose in the world, its joint's frame T[J] times its
+    placement in that frame (4, 4)."""
+    for k in range(link_i.shape[0]):
+        J = link_i[k, 2]
+        for r in range(3):
+            for c in range(4):
+                v = 0.0
+                for e in range(3):
+                    v += T[J, r, e] * placements[k, e, c]
+                if c == 3:
+                    v += T[J, r, 3]
+                out[k, r, c] = v

@@ -276,12 +276,10 @@ def _pick(
         endpoint_options,
         accept=approachable_in(corridor),
     )
-    if not endpoints[0].success and world_type is ArmWorld:
+    if not endpoints[0].success:
         # [decision] issue-13: in a dense cluster no approach corridor may keep the planner's
         # margin from every neighbour; X_end is then sought again with the corridor at the
-        # slide's clearance (`slide_margin`), the one the final slide is held to anyway. Only
-        # in the exact (coal) world, i.e. after the kernel's trial has been re-run with coal,
-        # so that a pick the coal re-run solved at the full margin keeps its answer.
+        # slide's clearance (`slide_margin`), the one the final slide is held to anyway.
         endpoints = endpoint_sequence(
             estimated,
             robot,
@@ -308,12 +306,6 @@ def _pick(
     planning_time = plan.stats.get("planning_time_s", 0.0) + plan.stats.get("smoothing_time_s", 0.0)
     trial = replace(trial, plan=plan, planning_time=planning_time, perception=seen, errors=errors)
     if not plan.success:
-        if "checker" not in params and world_type is not ArmWorld:
-            # [decision] The kernel's spheres stand up to a few mm off the arm, which with the
-            # pick's clearances can close a narrow approach; by default the whole trial is
-            # then run again with coal (exact, discretised). The plan's stats say which ran.
-            # The same watcher goes on hearing the retry (its repeated phases are not re-sent).
-            return _pick(scene, method, seed, options, phase, {**params, "checker": "coal"})
         return trial.failed(PickFailure.PLANNING_FAILED)
 
     # 4. Execute the timed path with the true joint angles, judged against the true scene.

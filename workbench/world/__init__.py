@@ -3,16 +3,16 @@ kernel with certified edges, or coal discretised), and the 2-D/3-D point-robot w
 paper's Table 1."""
 
 from workbench.world.arm import DEFAULT_RESOLUTION, ArmWorld, disabled_link_pairs
-from workbench.world.kernel_world import KernelWorld, coal_recheck
+from workbench.world.kernel_world import KernelWorld, SphereWorld, coal_recheck
 from workbench.world.shapes import Obstacle, octree_obstacle, scene_obstacles
 
 # `--param checker=...`: the arm world's class by name.
-CHECKERS = {"kernel": KernelWorld, "coal": ArmWorld}
+CHECKERS = {"kernel": KernelWorld, "spheres": SphereWorld, "coal": ArmWorld}
 DEFAULT_CHECKER = "kernel"
 
 
 def checker_class(name: str) -> type:
-    """The world class of checker `name` (`kernel` or `coal`)."""
+    """The world class of checker `name` (`kernel`, `spheres` or `coal`)."""
     if name not in CHECKERS:
         raise ValueError(f"checker: {name!r} is not one of {', '.join(CHECKERS)}")
     return CHECKERS[name]
@@ -25,6 +25,7 @@ __all__ = [
     "ArmWorld",
     "KernelWorld",
     "Obstacle",
+    "SphereWorld",
     "checker_class",
     "coal_recheck",
     "disabled_link_pairs",

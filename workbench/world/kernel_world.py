@@ -23,6 +23,7 @@ from workbench.kernel.geometry import BOX, CAPSULE, RECORD, SPHERE, bounding_box
 from workbench.robot.ur3 import UR3, pose_from_xyz_rpy
 from workbench.scene.model import Scene
 from workbench.world.arm import DEFAULT_RESOLUTION, ArmWorld, check_world_options
+from workbench.world.exact import ExactFallback, ExactParts
 from workbench.world.shapes import (
     Obstacle,
     box_obstacle,
@@ -177,11 +178,15 @@ class KernelWorld:
         self_margin: float = 0.0,
         exempt: np.ndarray | None = None,
         exempt_radius: float = 0.0,
+        exact_fallback: bool = True,
         _shared: tuple | None = None,
     ) -> None:
         """As `ArmWorld`: margin / self_margin (m) inflate the spheres against the world / each
         other; states within `exempt_radius` (rad, max norm) of `exempt` are checked without
-        them. resolution (rad) is the coal recheck's and smoothing's, not the kernel's."""
+        them. resolution (rad) is the coal recheck's and smoothing's, not the kernel's.
+        exact_fallback: where the spheres refuse a state or an edge, decide it on the true
+        shapes with coal's distances (workbench.world.exact); off, the spheres alone decide
+        (conservative, with false alarms within the padding)."""
         check_world_options(resolution, margin, self_margin)
         self.robot = robot
         self.obstacles = obstacles if isinstance(obstacles, SceneObstacles) else list(obstacles)
@@ -198,21 +203,24 @@ class KernelWorld:
                 source = np.arange(len(records), dtype=np.int64)
             else:
                 records, source = obstacle_records(self.obstacles)
-            _shared = (model, records, source, _Grid(records))
+            _shared = (model, records, source, _Grid(records), ExactParts(model))
         self._shared = _shared
-        self.model, self.records, self._source, self._grid = _shared
+        self.model, self.records, self._source, self._grid, parts = _shared
         self._stamp = np.zeros(len(self.records) + 1, dtype=np.int64)
         self._counts = np.zeros(2, dtype=np.int64)
-        self._work = np.empty((K.MAX_NODES, len(self.model.link_i) + len(self.model.self_pairs)))
-        self._params = self._pack_params()
+        n_clear = len(self.model.link_i) + len(self.model.self_pairs)
+        self._work = np.empty((K.MAX_NODES + 1, n_clear))
         self._coal: ArmWorld | None = None
+        self.exact_fallback = bool(exact_fallback)
+        self._exact = ExactFallback(self, parts) if exact_fallback else None
+        self._params = self._pack_params(parts.gate if exact_fallback else ())
 
-    def _pack_params(self) -> np.ndarray:
+    def _pack_params(self, gates) -> np.ndarray:
         exempt = np.zeros(6) if self.exempt is None else self.exempt
         radius = -1.0 if self.exempt is None else self.exempt_radius
         limits = (self.robot.lower, self.robot.upper)
         head = [self.margin, self.self_margin, radius, self._grid.cap, COARSE, MIN_STEP]
-        return np.concatenate([head, exempt, *limits, [COARSE_SELF]]).astype(float)
+        return np.concatenate([head, exempt, *limits, [COARSE_SELF], gates]).astype(float)
 
     @classmethod
     def from_scene(
@@ -245,11 +253,17 @@ class KernelWorld:
         names = getattr(self.obstacles, "names", None) or [o.name for o in self.obstacles]
         static = [self.obstacles[i] for i, n in enumerate(names) if n.startswith("boxes[")]
         obstacles = [*static, octree_obstacle(points_world, voxel)]
-        return KernelWorld(self.robot.copy(), obstacles, **self._options())
+        return type(self)(
+            self.robot.copy(), obstacles, **self._options(), exact_fallback=self.exact_fallback
+        )
 
     def copy(self) -> KernelWorld:
-        return KernelWorld(
-            self.robot.copy(), self.obstacles, **self._options(), _shared=self._shared
+        return type(self)(
+            self.robot.copy(),
+            self.obstacles,
+            **self._options(),
+            exact_fallback=self.exact_fallback,
+            _shared=self._shared,
         )
 
     # -- counters -----------------------------------------------------------------------
@@ -261,8 +275,20 @@ class KernelWorld:
     def motion_checks(self) -> int:
         return int(self._counts[1])
 
+    @property
+    def exact_states(self) -> int:
+        """States the exact fallback evaluated (their spheres did not decide)."""
+        return 0 if self._exact is None else self._exact.states
+
+    @property
+    def exact_distance_calls(self) -> int:
+        """coal distance queries the exact fallback made."""
+        return 0 if self._exact is None else self._exact.distance_calls
+
     def reset_counters(self) -> None:
         self._counts[:] = 0
+        if self._exact is not None:
+            self._exact.states = self._exact.distance_calls = 0
 
     # -- queries ------------------------------------------------------------------------
     def _robot_args(self, with_rho: bool) -> tuple:
@@ -277,9 +303,11 @@ class KernelWorld:
     def is_state_valid(self, q: np.ndarray) -> bool:
         """True when q (6,) is within the joint limits and every sphere is clear."""
         q = np.ascontiguousarray(q, dtype=float)
-        return K.check_state(
+        if K.check_state(
             q, *self._robot_args(False), *self._world_args(), self._params, self._counts
-        )
+        ):
+            return True
+        return self._exact is not None and self._exact.is_state_valid(q)
 
     def is_motion_valid(self, q0: np.ndarray, q1: np.ndarray) -> bool:
         """True when the whole straight edge q0 -> q1 is certified free."""
@@ -294,40 +322,58 @@ class KernelWorld:
             self._counts,
             self._work,
         )
-        return status == K.FREE
+        if status == K.FREE:
+            return True
+        if self._exact is None or status == K.COLLISION:  # COLLISION: the true shapes too
+            return False
+        # TOUCH or UNCERTIFIED: the true shapes decide; a touching state is looked at first.
+        touched = self._work[K.MAX_NODES, 0] if status == K.TOUCH else None
+        return self._exact.is_motion_valid(q0, q1, touched)
 
     def first_invalid_motion(self, origin: np.ndarray, targets: np.ndarray) -> int:
         """Index of the first target (k, d) whose straight motion from origin is invalid; k if
         none (one compiled call for the smoothing's batched shortcut checks)."""
         origin = np.ascontiguousarray(origin, dtype=float)
         targets = np.ascontiguousarray(np.reshape(targets, (-1, 6)), dtype=float)
-        return int(
-            K.first_invalid_edge(
-                origin,
-                targets,
-                *self._robot_args(True),
-                *self._world_args(),
-                self._params,
-                self._counts,
-                self._work,
+        start = 0
+        while start < len(targets):
+            refused = start + int(
+                K.first_invalid_edge(
+                    origin,
+                    targets[start:],
+                    *self._robot_args(True),
+                    *self._world_args(),
+                    self._params,
+                    self._counts,
+                    self._work,
+                )
             )
-        )
+            if refused == len(targets):
+                return refused
+            if self._exact is None or not self.is_motion_valid(origin, targets[refused]):
+                return refused
+            start = refused + 1
+        return len(targets)
 
     def is_path_valid(self, path: np.ndarray) -> bool:
         """Every vertex and every segment of path (n, d) valid."""
         path = np.ascontiguousarray(np.reshape(path, (-1, 6)), dtype=float)
         if len(path) == 0:
             return True
-        return bool(
-            K.path_is_free(
-                path,
-                *self._robot_args(True),
-                *self._world_args(),
-                self._params,
-                self._counts,
-                self._work,
+        if self._exact is None:
+            return bool(
+                K.path_is_free(
+                    path,
+                    *self._robot_args(True),
+                    *self._world_args(),
+                    self._params,
+                    self._counts,
+                    self._work,
+                )
             )
-        )
+        if len(path) == 1:
+            return self.is_state_valid(path[0])
+        return all(self.is_motion_valid(a, b) for a, b in zip(path[:-1], path[1:], strict=True))
 
     def clearances(self, q: np.ndarray) -> tuple[float, float]:
         """(world, self) clearance at q (m, margins subtracted; world capped at the search
@@ -403,6 +449,18 @@ class KernelWorld:
         states = self.path_states(path, resolution)
         world = self.local_coal_world(states)
         return all(world.is_state_valid(q) for q in states)
+
+
+class SphereWorld(KernelWorld):
+    """The kernel world without its exact fallback (`--param checker=spheres`): the padded
+    spheres alone decide, so it is conservative with false alarms within the padding; for
+    comparison and for the kernel's own benchmarks."""
+
+    checker = "spheres"
+
+    def __init__(self, robot: UR3, obstacles: Iterable[Obstacle] = (), **options) -> None:
+        options.setdefault("exact_fallback", False)
+        super().__init__(robot, obstacles, **options)
 
 
 def coal_recheck(world, path: np.ndarray) -> bool:

@@ -43,6 +43,11 @@ def _spheres_document() -> dict:
     return json.loads(SPHERES_PATH.read_text(encoding="utf-8"))
 
 
+def link_paddings() -> dict[str, float]:
+    """Per link, the most the surface of its spheres stands off its true shapes (m)."""
+    return {name: float(e["padding_max_m"]) for name, e in _spheres_document()["links"].items()}
+
+
 def _joint_axes(model: pin.Model) -> np.ndarray:
     """(7, 3) unit axis of each revolute joint in its own frame, read off the model: the
     rotation the joint adds to its placement at q_j = 1 rad is exp(axis)."""
