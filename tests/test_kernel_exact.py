@@ -1,0 +1,199 @@
+"""The kernel world's exact fallback (workbench.world.exact): where the padded spheres touch an
+obstacle, the true shapes decide, so the kernel's states are coal's and its edges stay certified.
+
+Hand-made cases use the upright arm's upper-arm tube (axis x = 0, y = 0.1198, radius 0.033)
+and a ball beside it; random cases are checked against coal, the exact reference."""
+
+import numpy as np
+import pinocchio as pin
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from workbench import api
+from workbench.kernel import arm as K
+from workbench.kernel.geometry import point_distances
+from workbench.robot import UR3
+from workbench.robot.ur3 import collision_geometry
+from workbench.scene import random_scene
+from workbench.scene.model import Sphere
+from workbench.world import ArmWorld, KernelWorld, SphereWorld
+from workbench.world.exact import ExactParts
+from workbench.world.shapes import sphere_obstacle
+
+UPRIGHT = np.array([0.0, -np.pi / 2, 0.0, -np.pi / 2, 0.0, 0.0])
+TUBE_X, TUBE_Y, TUBE_Z, TUBE_R = 0.0, 0.1198, 0.27, 0.033
+BALL_R = 0.02
+
+
+def ball_with_gap(gap: float):
+    """A ball beside the tube, `gap` (m) from its true surface."""
+    x = TUBE_X + TUBE_R + BALL_R + gap
+    return [sphere_obstacle("ball", Sphere(center=(x, TUBE_Y, TUBE_Z), radius=BALL_R))]
+
+
+# -- hand-made cases ------------------------------------------------------------------------
+def test_a_state_whose_spheres_touch_but_whose_shapes_do_not_is_free():
+    ball = ball_with_gap(0.001)  # 1 mm: inside the spheres' 2.6 mm overhang of the tube
+    assert SphereWorld(UR3(), ball).clearances(UPRIGHT)[0] < 0.0  # the spheres touch
+    assert KernelWorld(UR3(), ball).is_state_valid(UPRIGHT)
+
+
+def test_a_state_whose_true_shape_touches_is_a_collision():
+    assert not KernelWorld(UR3(), ball_with_gap(-0.001)).is_state_valid(UPRIGHT)
+
+
+def test_an_edge_along_a_ball_within_the_padding_is_certified_on_the_true_shapes():
+    ball = ball_with_gap(0.001)
+    wrists = UPRIGHT + np.array([0.0, 0.0, 0.0, 0.8, 0.8, 0.8])  # the tube stays where it is
+    assert not SphereWorld(UR3(), ball).is_motion_valid(UPRIGHT, wrists)
+    assert KernelWorld(UR3(), ball).is_motion_valid(UPRIGHT, wrists)
+    assert ArmWorld(UR3(), ball, resolution=0.005).is_motion_valid(UPRIGHT, wrists)
+
+
+def test_an_edge_that_sweeps_the_tube_through_the_ball_is_invalid():
+    ball = ball_with_gap(0.001)
+    swung = UPRIGHT.copy()
+    swung[0] = -1.2  # base rotation: the tube swings through the ball and out past it
+    world = KernelWorld(UR3(), ball)
+    assert world.is_state_valid(UPRIGHT) and world.is_state_valid(swung)
+    assert not world.is_motion_valid(UPRIGHT, swung)
+    assert not ArmWorld(UR3(), ball, resolution=0.005).is_motion_valid(UPRIGHT, swung)
+
+
+def test_spheres_checker_is_the_kernel_without_fallback():
+    world = SphereWorld(UR3(), ball_with_gap(0.001))
+    assert world.checker == "spheres" and not world.exact_fallback
+    assert not world.is_state_valid(UPRIGHT)
+    assert world.copy().checker == "spheres"
+
+
+def test_the_fallback_counts_its_states_and_coal_calls():
+    world = KernelWorld(UR3(), ball_with_gap(0.001))
+    world.is_state_valid(UPRIGHT)
+    assert world.exact_states == 1 and world.exact_distance_calls >= 1
+    world.reset_counters()
+    assert world.exact_states == 0 and world.exact_distance_calls == 0
+
+
+# -- compiled helpers against numpy references ----------------------------------------------
+def test_segment_test_by_hand():
+    # Entry 0: 0.01 m at 0.1 m per unit t lasts 0.1, 0.02 m lasts 0.2: free up to length 0.3.
+    # Entry 1: exact at b (NaN at a): 0.03 / 0.2 (exact bound) + 0.04 / 0.1 = 0.55.
+    a_clear, a_exact = np.array([0.01, 0.04]), np.array([np.nan, np.nan])
+    b_clear, b_exact = np.array([0.02, -0.01]), np.array([np.nan, 0.03])
+    unit_spheres, unit_exact = np.array([0.1, 0.1]), np.array([0.15, 0.2])
+    zero, out = np.zeros(2), np.empty(2, dtype=np.int64)
+    args = (a_clear, a_exact, b_clear, b_exact, unit_spheres, unit_exact)
+    assert K.segment_failing(*args, zero, zero, 0.29, out) == 0
+    n = K.segment_failing(*args, zero, zero, 0.31, out)
+    assert list(out[:n]) == [0]
+    n = K.segment_failing(*args, zero, zero, 0.56, out)
+    assert list(out[:n]) == [0, 1]
+    # A shift (an exempt end's margin) of 0.005 at a: entry 0 lasts 0.05 + 0.2 = 0.25.
+    n = K.segment_failing(*args, np.array([0.005, 0.0]), zero, 0.26, out)
+    assert list(out[:n]) == [0]
+    # A clearance <= 0 at an end never certifies.
+    n = K.segment_failing(a_clear, a_exact, b_clear, np.full(2, np.nan), *args[4:], zero, zero,
+                          0.01, out)  # fmt: skip
+    assert list(out[:n]) == [1]
+
+
+def test_part_poses_are_pinocchios_geometry_placements():
+    robot = UR3()
+    world = KernelWorld(robot, [])
+    parts = ExactParts(world.model)
+    gm = collision_geometry()
+    gd = gm.createData()
+    rng = np.random.default_rng(3)
+    for q in rng.uniform(-np.pi, np.pi, size=(5, 6)):
+        T = np.empty((7, 3, 4))
+        K.forward(q, world.model.frames0, world.model.axes, world.model.sph, world.model.link_i,
+                  world.model.link_bound, T, np.empty((len(world.model.sph), 3)),
+                  np.empty((len(world.model.link_i), 3)))  # fmt: skip
+        poses = np.empty((len(world.model.link_i), 3, 4))
+        K.part_poses(T, world.model.link_i, parts.placement, poses)
+        pin.framesForwardKinematics(robot.model, robot.data, q)
+        pin.updateGeometryPlacements(robot.model, robot.data, gm, gd)
+        expected = {}
+        for g, placed in zip(gm.geometryObjects, gd.oMg, strict=True):
+            expected.setdefault(g.name.rsplit("_", 1)[0], []).append(placed.homogeneous[:3])
+        seen: dict[str, int] = {}
+        for k, name in enumerate(world.model.link_names):
+            i = seen.get(name, 0)
+            seen[name] = i + 1
+            np.testing.assert_allclose(poses[k], expected[name][i], atol=1e-12)
+
+
+def test_part_obstacles_are_those_within_reach_of_the_parts_spheres():
+    scene = random_scene(5)
+    world = KernelWorld.from_scene(scene)
+    m, g = world.model, world._grid
+    q = np.asarray(scene.robot.start, dtype=float)
+    centres = world.sphere_centres(q)
+    T, bounds = np.empty((7, 3, 4)), np.empty((len(m.link_i), 3))
+    K.forward(q, m.frames0, m.axes, m.sph, m.link_i, m.link_bound, T, np.empty_like(centres),
+              bounds)  # fmt: skip
+    distances = point_distances(world.records, centres) - m.sph[:, 3:4]  # (spheres, obstacles)
+    for k in range(len(m.link_i)):
+        s0, s1 = m.link_i[k, :2]
+        for delta in (0.01, 0.05, 0.2):
+            expected = np.flatnonzero(distances[s0:s1].min(axis=0) <= delta)
+            found = K.part_obstacles(k, centres, bounds, m.sph, m.link_i, m.link_bound,
+                                     world.records, g.f, g.i, g.cell_start, g.cell_items,
+                                     g.global_items, delta)  # fmt: skip
+            assert list(found) == list(expected)
+
+
+# -- against coal, the exact reference ------------------------------------------------------
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(scene_seed=st.integers(0, 400), state_seed=st.integers(0, 2**31))
+def test_the_kernel_calls_a_state_free_exactly_when_coal_does(scene_seed, state_seed):
+    scene = random_scene(scene_seed)
+    kernel, coal_world = KernelWorld.from_scene(scene), ArmWorld.from_scene(scene)
+    rng = np.random.default_rng(state_seed)
+    for q in rng.uniform(kernel.robot.lower, kernel.robot.upper, size=(150, 6)):
+        assert kernel.is_state_valid(q) == coal_world.is_state_valid(q), q
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(scene_seed=st.integers(0, 400), state_seed=st.integers(0, 2**31))
+def test_spheres_deeper_than_their_padding_mean_the_true_shapes_collide(scene_seed, state_seed):
+    scene = random_scene(scene_seed)
+    spheres, coal_world = SphereWorld.from_scene(scene), ArmWorld.from_scene(scene)
+    gate = ExactParts(spheres.model).gate
+    m = spheres.model
+    clear = np.empty(len(m.link_i) + len(m.self_pairs))
+    T, centres = np.empty((7, 3, 4)), np.empty((len(m.sph), 3))
+    bounds = np.empty((len(m.link_i), 3))
+    rng = np.random.default_rng(state_seed)
+    for q in rng.uniform(spheres.robot.lower, spheres.robot.upper, size=(150, 6)):
+        K.state_clearance(q, *spheres._robot_args(False), *spheres._world_args(),
+                          spheres._params, False, False, clear, T, centres, bounds)  # fmt: skip
+        if np.any(clear < -gate):
+            assert not coal_world.is_state_valid(q), q
+
+
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(scene_seed=st.integers(0, 400), edge_seed=st.integers(0, 2**31))
+def test_an_edge_the_fallback_certifies_is_free_under_coal_at_a_fine_resolution(
+    scene_seed, edge_seed
+):
+    """Edges between random free states near each other, where the spheres often touch."""
+    scene = random_scene(scene_seed)
+    kernel = KernelWorld.from_scene(scene)
+    fine = ArmWorld.from_scene(scene, resolution=0.002)
+    rng = np.random.default_rng(edge_seed)
+    for _ in range(60):
+        a = rng.uniform(kernel.robot.lower, kernel.robot.upper)
+        b = a + rng.normal(scale=0.15, size=6)
+        if kernel.is_motion_valid(a, b):
+            assert fine.is_motion_valid(a, b), (a, b)
+
+
+def test_a_start_the_spheres_call_colliding_is_planned_from_with_the_kernel():
+    # Orchard scene 10: the start's spheres touch (its true shapes are clear, as generated).
+    scene = random_scene(10)
+    assert api.plan(scene, "irrt", seed=10, checker="spheres").status == "start_in_collision"
+    result = api.plan(scene, "irrt", seed=10)
+    assert result.success and result.stats["checker"] == "kernel"
+    assert result.stats["coal_recheck_valid"]
