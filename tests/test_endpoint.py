@@ -6,7 +6,9 @@ import pytest
 from workbench.endpoint import (
     EndpointOptions,
     EndpointStatus,
+    aim,
     choose_endpoint,
+    line_of_sight_endpoint,
     look_at,
     quaternion_to_matrix,
     sample_shell,
@@ -141,6 +143,53 @@ def test_endpoint_is_the_ik_solution_nearest_the_start():
     valid = [q for q in others if world.is_state_valid(q)]
     best = min(valid, key=lambda q: np.linalg.norm(q - q0))
     np.testing.assert_allclose(ep.q, best)
+
+
+def test_aim_turns_the_z_axis_onto_the_axis_by_the_least_rotation():
+    R = np.eye(3)
+    axis = np.array([0.0, np.sin(0.3), np.cos(0.3)])  # z tilted by 0.3 rad about x
+    turned = aim(R, axis)
+    np.testing.assert_allclose(turned[:, 2], axis, atol=1e-12)
+    np.testing.assert_allclose(turned[:, 0], [1.0, 0.0, 0.0], atol=1e-12)  # x is the turn axis
+    np.testing.assert_allclose(turned.T @ turned, np.eye(3), atol=1e-12)
+
+
+def test_line_of_sight_endpoint_puts_the_camera_on_the_line_the_fruit_was_seen_along():
+    world = ArmWorld.from_scene(SCENE)
+    robot = world.robot
+    q0 = np.array(SCENE.robot.start)
+    view = robot.frame_pose(q0, CAMERA)
+    ep = line_of_sight_endpoint(SCENE, robot, world.is_state_valid, q0, view)
+    assert ep.status is EndpointStatus.SUCCESS and world.is_state_valid(ep.q)
+    oMcam = robot.frame_pose(ep.q, CAMERA)
+    centre = np.asarray(SCENE.target.center)
+    seen = (view[:3, 3] - centre) / np.linalg.norm(view[:3, 3] - centre)
+    offset = oMcam[:3, 3] - centre
+    distance = np.linalg.norm(offset)
+    np.testing.assert_allclose(offset / distance, seen, atol=1e-9)  # on the line of sight
+    assert ep.r_min - 1e-9 <= distance <= ep.r_max + 1e-9
+    np.testing.assert_allclose(oMcam[:3, 2], -seen, atol=1e-9)  # looking at the centre
+    # the view's own roll first: its x axis turned by the least rotation only
+    np.testing.assert_allclose(oMcam[:3, :3], aim(view[:3, :3], -seen), atol=1e-9)
+
+
+def test_line_of_sight_endpoint_keeps_the_posture_of_a_valid_picking_pose():
+    world = ArmWorld.from_scene(SCENE)
+    robot = world.robot
+    q0 = np.array(SCENE.robot.start)
+    view = robot.frame_pose(q0, CAMERA)
+    postures = []
+
+    def pick_valid(q):
+        postures.append(q)
+        return len(postures) == 2  # only the second posture at the first roll may pick
+
+    ep = line_of_sight_endpoint(
+        SCENE, robot, world.is_state_valid, q0, view, pick_distance=0.06, pick_valid=pick_valid
+    )
+    assert ep.status is EndpointStatus.SUCCESS
+    nearest = robot.ik_within_limits(ep.oMcam, q_ref=postures[1], frame=CAMERA)[0]
+    np.testing.assert_allclose(ep.q, nearest)
 
 
 def test_fruit_out_of_reach_is_goal_unreachable():

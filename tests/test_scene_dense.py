@@ -9,7 +9,12 @@ import pytest
 
 from workbench.robot import CAMERA, UR3
 from workbench.scene import dumps_scene, random_scene, target_visibility
-from workbench.scene.generate import DENSE_MIN_BRANCHES, DENSE_MIN_FRUITS, crowding
+from workbench.scene.generate import (
+    DENSE_MIN_BRANCHES,
+    DENSE_MIN_FRUITS,
+    DENSE_PICK_CLEARANCE,
+    crowding,
+)
 from workbench.scene.model import Capsule, RobotPlacement, Scene, Sphere
 from workbench.world import ArmWorld
 
@@ -69,3 +74,13 @@ def test_crowding_counts_surfaces_within_ten_centimetres():
         branches=(branch,),
     )
     assert crowding(scene) == (1, 1)
+
+
+def test_dense_picking_pose_keeps_its_clearance_from_the_neighbours(dense):
+    for scene in dense.values():
+        robot = UR3()
+        view = robot.frame_pose(np.asarray(scene.robot.start), CAMERA)
+        oMtcp = view @ robot.camera_M_tcp
+        oMtcp[:3, 3] = scene.target.center
+        clear = ArmWorld.from_scene(scene, robot, include_target=False, margin=DENSE_PICK_CLEARANCE)
+        assert any(clear.is_state_valid(q) for q in robot.ik(oMtcp, "tcp"))

@@ -255,6 +255,99 @@ def choose_endpoint(
     )
 
 
+LINE_OF_SIGHT_RADII = 6  # distances along the line of sight, R_min to R_max
+LINE_OF_SIGHT_ROLLS = 12  # rolls about the optical axis at each distance, the view's first
+
+
+def aim(R: np.ndarray, axis: np.ndarray) -> np.ndarray:
+    """The rotation nearest R whose z axis is the unit vector `axis` (R turned by the
+    smallest angle)."""
+    z = R[:, 2]
+    v = np.cross(z, axis)
+    s, c = np.linalg.norm(v), float(z @ axis)
+    if s < 1e-12:
+        return R.copy()
+    k = v / s
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return (np.eye(3) + s * K + (1 - c) * K @ K) @ R
+
+
+def line_of_sight_endpoint(
+    scene: Scene,
+    robot: UR3,
+    is_state_valid,
+    q_start: np.ndarray,
+    view: np.ndarray,
+    options: EndpointOptions | None = None,
+    *,
+    accept=None,
+    pick_distance: float = 0.0,
+    pick_valid=None,
+) -> Endpoint:
+    """X_end on the line of sight of `view` (4,4), the camera pose the whole fruit was seen
+    from: the camera R_min .. R_max from the fruit centre on the line to the view's position,
+    turned by the least rotation to look at the centre, first with the view's own roll, then
+    others in a fixed order. At each roll the arm's postures are those of the picking pose
+    (the camera `pick_distance` from the centre on the same line): each IK solution there that
+    `pick_valid` accepts, nearest `q_start` first, and at X_end the IK solution nearest it, so
+    that the slide from X_end to the fruit keeps the posture that is free at the fruit.
+
+    [decision] issue-13: in a dense cluster a random shell position rarely has a free line of
+    approach, and the X_end posture nearest the start is often one whose picking pose collides.
+    The line the fruit was seen along is clear of what would block the view, and the scene
+    generator keeps a free picking pose on it. The pick tries it when the shell gives no
+    accepted X_end. Deterministic (no random draw)."""
+    options = options or EndpointOptions()
+    center = np.asarray(scene.target.center, dtype=float)
+    r_min, r_max = shell_radii(scene.intrinsics, scene.target.radius, options.shell_ratio)
+    view = np.asarray(view, dtype=float)
+    direction = view[:3, 3] - center
+    direction /= np.linalg.norm(direction)
+    seen = aim(view[:3, :3], -direction)
+    step = 2 * np.pi / LINE_OF_SIGHT_ROLLS
+    rolls = [0.0]
+    rolls += [sign * k * step for k in range(1, LINE_OF_SIGHT_ROLLS // 2) for sign in (1, -1)]
+    rolls.append(np.pi)
+    ik_solutions = in_collision = attempts = 0
+    tried: list[np.ndarray] = []
+
+    def camera_at(rotation: np.ndarray, distance: float) -> np.ndarray:
+        oMcam = np.eye(4)
+        oMcam[:3, :3] = rotation
+        oMcam[:3, 3] = center + distance * direction
+        return oMcam
+
+    for roll in rolls:
+        c, s = np.cos(roll), np.sin(roll)
+        rotation = seen @ np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        postures = robot.ik_within_limits(camera_at(rotation, pick_distance), q_start, CAMERA)
+        for posture in postures:
+            if pick_valid is not None and not pick_valid(posture):
+                continue
+            for radius in np.linspace(r_min, r_max, LINE_OF_SIGHT_RADII):
+                attempts += 1
+                oMcam = camera_at(rotation, radius)
+                tried.append(oMcam[:3, 3])
+                solutions = robot.ik_within_limits(oMcam, q_ref=posture, frame=CAMERA)
+                ik_solutions += len(solutions)
+                if len(solutions) == 0:
+                    continue
+                q = solutions[0]
+                if is_state_valid(q) and (accept is None or accept(q)):
+                    return Endpoint(
+                        status=EndpointStatus.SUCCESS, q=q, oMcam=oMcam, center=center,
+                        r_min=r_min, r_max=r_max, attempts=attempts, ik_solutions=ik_solutions,
+                        rejected_in_collision=in_collision, tried=tried,
+                    )  # fmt: skip
+                in_collision += 1
+    status = EndpointStatus.GOAL_IN_COLLISION if ik_solutions else EndpointStatus.GOAL_UNREACHABLE
+    return Endpoint(
+        status=status, q=None, oMcam=None, center=center, r_min=r_min, r_max=r_max,
+        attempts=attempts, ik_solutions=ik_solutions, rejected_in_collision=in_collision,
+        tried=tried,
+    )  # fmt: skip
+
+
 class EndpointSequence:
     """The X_end candidates of one problem, in a fixed order.
 
@@ -279,6 +372,10 @@ class EndpointSequence:
         while len(self._candidates) <= k:
             self._candidates.append(self._draw(self._rng))
         return self._candidates[k]
+
+    def with_first(self, first: Endpoint) -> EndpointSequence:
+        """The same later candidates (drawn from the same generator) after another first one."""
+        return EndpointSequence(first, self._draw, self._rng)
 
     @property
     def drawn(self) -> int:

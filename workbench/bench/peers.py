@@ -251,7 +251,9 @@ def run(args: argparse.Namespace) -> int:
     pairs = getattr(args, "param", None) or []
     extra = [p for p in pairs if p.partition("=")[0].strip() != "checker"]
     if extra:
-        raise ValueError(f"--param {extra[0]!r}: bench peers takes only checker=kernel|spheres|coal")
+        raise ValueError(
+            f"--param {extra[0]!r}: bench peers takes only checker=kernel|spheres|coal"
+        )
     checker = bench_checker(pairs)
     runs = args.runs if args.runs is not None else DEFAULT_RUNS
     seed = args.seed if args.seed is not None else 0

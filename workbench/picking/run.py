@@ -23,7 +23,12 @@ import numpy as np
 
 from workbench import planners
 from workbench.api import PlanResult, Problem, make_robot, solve, split_params
-from workbench.endpoint import EndpointOptions, endpoint_sequence
+from workbench.endpoint import (
+    EndpointOptions,
+    aim,
+    endpoint_sequence,
+    line_of_sight_endpoint,
+)
 from workbench.perceive import Perception, perceive
 from workbench.perception.cloud import CloudOptions
 from workbench.picking.errors import ErrorModel, ErrorSample, TrueArm
@@ -289,6 +294,21 @@ def _pick(
             endpoint_options,
             accept=approachable_in(slide_world),
         )
+    if not endpoints[0].success:
+        # Then along the line the fruit was seen along from the start (line_of_sight_endpoint).
+        first = line_of_sight_endpoint(
+            estimated,
+            robot,
+            world.is_state_valid,
+            q0,
+            arm.believed_pose(q0, CAMERA),
+            endpoint_options,
+            accept=approachable_in(slide_world),
+            pick_distance=d_bar,
+            pick_valid=slide_world.is_state_valid,
+        )
+        if first.success:
+            endpoints = endpoints.with_first(first)
     problem = Problem(
         scene=estimated,
         world=world,
@@ -464,7 +484,7 @@ def cartesian_approach(
     # Aim the optical axis at the estimated centre, then slide along it.
     goal = fruit_center - d_bar * axis
     n = max(1, int(np.ceil(np.linalg.norm(goal - start) / APPROACH_STEP_M)))
-    rotation = _aim(oMcam[:3, :3], axis)
+    rotation = aim(oMcam[:3, :3], axis)
     rows, q = [], np.asarray(q_from, dtype=float)
     for k in range(1, n + 1):
         pose = np.eye(4)
@@ -559,7 +579,7 @@ def _orbit(
         a = tilt * k / n
         new_axis = np.cos(a) * axis + np.sin(a) * towards
         pose = np.eye(4)
-        pose[:3, :3] = _aim(R, new_axis)
+        pose[:3, :3] = aim(R, new_axis)
         pose[:3, 3] = center - distance * new_axis
         solutions = robot.ik_within_limits(pose, q_ref=q, frame=CAMERA)
         if len(solutions) == 0:
@@ -567,19 +587,6 @@ def _orbit(
         q = solutions[0]
         rows.append(q)
     return np.array(rows) if rows else np.zeros((0, len(q_from)))
-
-
-def _aim(R: np.ndarray, axis: np.ndarray) -> np.ndarray:
-    """The rotation nearest R whose z axis is `axis` (R turned by the smallest angle)."""
-    z = R[:, 2]
-    v = np.cross(z, axis)
-    s, c = np.linalg.norm(v), float(z @ axis)
-    if s < 1e-12:
-        return R.copy()
-    k = v / s
-    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    turn = np.eye(3) + s * K + (1 - c) * K @ K
-    return turn @ R
 
 
 def _timed(qs: np.ndarray, ts: np.ndarray, t0: float) -> np.ndarray:

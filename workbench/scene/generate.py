@@ -413,6 +413,10 @@ def _sample_leaves(rng, target: Sphere, cam: np.ndarray, branches: list[Capsule]
 
 DENSE_NEAR = 0.10  # m from the target's surface: "within about 10 cm" (issue 13)
 DENSE_MIN_FRUITS, DENSE_MIN_BRANCHES = 5, 6
+# [decision] issue-13: the picking pose of a dense scene keeps this clearance from the
+# neighbours (round 2 asked for none: in most failed picks the only free picking pose passed
+# within 0-2 mm of a neighbour, which a 3-10 mm centre estimate cannot hit without contact).
+DENSE_PICK_CLEARANCE = 0.004
 
 
 def _dense_fruits(rng, target: Sphere, cam: np.ndarray) -> list[Sphere]:
@@ -554,16 +558,20 @@ def random_scene(seed: int, family: str = "orchard") -> Scene:
             scene = replace(base, robot=RobotPlacement(start=tuple(q)))
             if not target_visibility(scene, robot.frame_pose(q, CAMERA)).visible:
                 continue
-            if not _pickable(scene, robot, oMcam, camera_M_tcp, TCP, ArmWorld):
+            clearance = DENSE_PICK_CLEARANCE if dense else 0.0
+            if not _pickable(scene, robot, oMcam, camera_M_tcp, TCP, ArmWorld, clearance):
                 break  # the pick pose does not depend on the start: try another scene
             return validate_scene(scene)
     raise RuntimeError(f"random_scene: no valid scene for seed {seed} in {MAX_ATTEMPTS} attempts")
 
 
-def _pickable(scene: Scene, robot, oMcam: np.ndarray, camera_M_tcp, tcp: str, arm_world) -> bool:
+def _pickable(
+    scene: Scene, robot, oMcam: np.ndarray, camera_M_tcp, tcp: str, arm_world, clearance=0.0
+) -> bool:
     """A collision-free IK solution puts the tcp at the fruit centre, approaching along the
-    start view's optical axis, against the world without the target (the gripper holds it)."""
+    start view's optical axis, against the world without the target (the gripper holds it),
+    keeping `clearance` (m) from it."""
     oMtcp = oMcam @ camera_M_tcp
     oMtcp[:3, 3] = scene.target.center
-    world = arm_world.from_scene(scene, robot, include_target=False)
+    world = arm_world.from_scene(scene, robot, include_target=False, margin=clearance)
     return any(world.is_state_valid(q) for q in robot.ik(oMtcp, tcp))
