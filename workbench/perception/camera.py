@@ -110,6 +110,18 @@ class RGBDCamera:
         self._xs = (np.arange(cam.width, dtype=np.float64) - cam.cx) / cam.fx  # (W,)
         self._ys = (np.arange(cam.height, dtype=np.float64) - cam.cy) / cam.fy  # (H,)
         self._full = (0, cam.height, 0, cam.width)
+        # the inward normals of the view's five bounding planes and their lengths, for
+        # `capsule_crop` (fixed by the intrinsics, so computed once, not per capsule and frame)
+        normals = np.array(
+            [
+                [cam.fx, 0.0, cam.cx + 1.0],  # u >= -1
+                [-cam.fx, 0.0, cam.width - cam.cx],  # u <= W
+                [0.0, cam.fy, cam.cy + 1.0],  # v >= -1
+                [0.0, -cam.fy, cam.height - cam.cy],  # v <= H
+                [0.0, 0.0, 1.0],  # z >= -r
+            ]
+        )
+        self._view_planes = (normals, np.linalg.norm(normals, axis=1))
 
     # -- crops -------------------------------------------------------------------------------
     def _interval(self, a: float, z: float, r: float, f: float, c: float) -> tuple[float, float]:
@@ -413,17 +425,8 @@ class RGBDCamera:
         axis holds every visible hit, and when it lies wholly in front of the camera its image
         is bounded by its end spheres'. Only a capsule that passes within about r of the
         camera centre inside the view is cast over the whole image."""
-        cam = self.camera
-        normals = np.array(
-            [
-                [cam.fx, 0.0, cam.cx + 1.0],  # u >= -1
-                [-cam.fx, 0.0, cam.width - cam.cx],  # u <= W
-                [0.0, cam.fy, cam.cy + 1.0],  # v >= -1
-                [0.0, -cam.fy, cam.height - cam.cy],  # v <= H
-                [0.0, 0.0, 1.0],  # z >= -r
-            ]
-        )
-        bound = -r * np.linalg.norm(normals, axis=1)
+        normals, lengths = self._view_planes
+        bound = -r * lengths
         d = p1 - p0
         lo, hi = 0.0, 1.0
         for n, b in zip(normals, bound, strict=True):
