@@ -6,11 +6,14 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.interpolate import BSpline
 
 from workbench.planners.space import ValidityChecker, has_path_check
+
+if TYPE_CHECKING:
+    from scipy.interpolate import BSpline
 
 NORMS = ("euclidean", "max")
 
@@ -50,6 +53,10 @@ def bspline_curve(control: np.ndarray, degree: int = 3) -> BSpline:
 
 
 def _curve(control: np.ndarray, u: np.ndarray, degree: int) -> BSpline:
+    # imported here: scipy.interpolate takes about half a second to import, and a pick whose
+    # path is a straight segment (or a CLI command that never smooths) needs no curve
+    from scipy.interpolate import BSpline
+
     k = min(degree, control.shape[0] - 1)
     return BSpline(_knots_from(u, k), control, k, extrapolate=False)
 
