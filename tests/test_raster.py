@@ -4,7 +4,8 @@ reference (RGBDCamera.render_reference, round 1's renderer).
 Tolerance, stated once: depth and labels identical bit for bit (the per-pixel formulas are the
 reference's, in the same order, and the depth noise is the same draw); colour identical except
 at most one level at no more than 1 pixel in 10^4 (the reference's shading reads a dot product
-through BLAS, which may sum in another order and so round a shade the other way). Detection on
+through BLAS, which may sum in another order, and the compiled Lambert factor is the same
+formula rearranged without divisions: either may round a shade the other way). Detection on
 the two images agrees within 0.1 px.
 """
 

@@ -1,11 +1,13 @@
 """The RGB-D renderer's inner loops: per-pixel ray casting of packed primitives (numba).
 
 The numpy reference is `workbench.perception.camera.RGBDCamera.render_reference`: every
-per-pixel formula here is that code's, written out as scalars in the same order of operations
-(no fastmath, IEEE division by zero as numpy's), so depth and colour come out the same to the
-last bit except where numpy's BLAS reductions round differently (tests/test_raster.py states
-the tolerance). Primitives are cast in the order given, each only over its pixel crop, and the
-nearest hit wins with a strict z-test (an earlier primitive keeps a tie), as in the reference.
+per-pixel hit formula here is that code's, written out as scalars in the same order of
+operations (no fastmath, IEEE division by zero as numpy's), so depth and labels come out the
+same to the last bit. The Lambert factor is the reference's formula rearranged to avoid
+divisions and square roots (see `_lam_sphere`), so it and numpy's BLAS reductions may round
+a shade differently: colour within the tolerance tests/test_raster.py states. Primitives are
+cast in the order given, each only over its pixel crop, and the nearest hit wins with a
+strict z-test (an earlier primitive keeps a tie), as in the reference.
 
 Packed primitive rows (float64, `PRIM_COLUMNS` wide), by kind:
 - SPHERE: C (3), r, c = C.C - r^2;
@@ -47,12 +49,6 @@ def _nan_max(a: np.float32, b: np.float32) -> np.float32:
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _lambert(px, py, pz, nx, ny, nz):
-    # |n . p| / |p| (camera._cos): the head light's Lambert factor
-    return abs(nx * px + ny * py + nz * pz) / np.sqrt(px * px + py * py + pz * pz)
-
-
-@numba.njit(cache=True, error_model="numpy")
 def _box(prim, dx, dy):
     """(t, lam) of one ray against a box: the slab test in the box frame, in float32 as the
     reference does it, NaN propagating as numpy's minimum, maximum and argmax do (the row
@@ -86,24 +82,28 @@ def _box(prim, dx, dy):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _row_sphere(prim, xs, dy, c0, c1, trow):
+def _row_sphere(prim, xs, dy, inv_len, c0, c1, trow, lrow):
     C0, C1, C2, c = prim[P], prim[P + 1], prim[P + 2], prim[P + 4]
+    inv_r = 1.0 / prim[P + 3]
     for col in range(c0, c1):
         dx = xs[col]
         a = dx * dx + dy * dy + 1.0
         b = dx * C0 + dy * C1 + C2
         disc = b * b - a * c
         t = (b - np.sqrt(disc)) / a
-        trow[col] = t if (disc >= 0.0) & (t > _EPS) else np.inf
+        t = t if (disc >= 0.0) & (t > _EPS) else np.inf
+        trow[col] = t
+        lrow[col] = _lam_sphere(prim, inv_r, dx, dy, t, inv_len[col])
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _row_capsule(prim, xs, dy, c0, c1, trow):
+def _row_capsule(prim, xs, dy, inv_len, c0, c1, trow, lrow):
     p00, p01, p02 = prim[P], prim[P + 1], prim[P + 2]
     p10, p11, p12 = prim[P + 3], prim[P + 4], prim[P + 5]
     ba0, ba1, ba2 = prim[P + 6], prim[P + 7], prim[P + 8]
     baba, baoa, c, rr = prim[P + 9], prim[P + 10], prim[P + 11], prim[P + 13]
     oa0, oa1, oa2 = -p00, -p01, -p02
+    inv_r, inv_baba = 1.0 / prim[P + 12], 1.0 / baba
     for col in range(c0, c1):
         dx = xs[col]
         bard = dx * ba0 + dy * ba1 + ba2
@@ -124,11 +124,13 @@ def _row_capsule(prim, xs, dy, c0, c1, trow):
         hh = bb * bb - rdrd * cc
         t_cap = (-bb - np.sqrt(hh)) / rdrd
         cap = (h >= 0.0) & (hh >= 0.0) & (t_cap > _EPS)
-        trow[col] = t_body if body else (t_cap if cap else np.inf)
+        t = t_body if body else (t_cap if cap else np.inf)
+        trow[col] = t
+        lrow[col] = _lam_capsule(prim, inv_r, inv_baba, dx, dy, t, inv_len[col])
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _row_box(prim, xs32, dy32, c0, c1, trow, drow, odd):
+def _row_box(prim, xs32, dy, inv_len, c0, c1, trow, lrow, odd):
     R00, R01, R02 = np.float32(prim[P + 3]), np.float32(prim[P + 4]), np.float32(prim[P + 5])
     R10, R11, R12 = np.float32(prim[P + 6]), np.float32(prim[P + 7]), np.float32(prim[P + 8])
     R20, R21, R22 = np.float32(prim[P + 9]), np.float32(prim[P + 10]), np.float32(prim[P + 11])
@@ -136,6 +138,7 @@ def _row_box(prim, xs32, dy32, c0, c1, trow, drow, odd):
     U0, U1, U2 = np.float32(prim[P + 15]), np.float32(prim[P + 16]), np.float32(prim[P + 17])
     one = np.float32(1.0)
     eps = np.float32(_EPS)
+    dy32 = np.float32(dy)
     for col in range(c0, c1):
         dx = xs32[col]
         d0 = R00 * dx + R10 * dy32 + R20
@@ -154,11 +157,13 @@ def _row_box(prim, xs32, dy32, c0, c1, trow, drow, odd):
         tn, dax = (lo2, d2) if lo2 > tn else (tn, dax)
         tf = min(hi0, min(hi1, hi2))
         trow[col] = np.float64(tn) if (tn <= tf) & (tn > eps) else np.inf
-        drow[col] = dax
+        # the face hit is the slab entered last; its normal is a box axis, so |n . d| / |d|
+        # is that axis' direction component over the ray's length
+        lrow[col] = abs(np.float64(dax)) * inv_len[col]
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _row_disc(prim, xs, dy, c0, c1, trow):
+def _row_disc(prim, xs, dy, inv_len, c0, c1, trow, lrow):
     c0_, c1_, c2_ = prim[P], prim[P + 1], prim[P + 2]
     n0, n1, n2 = prim[P + 3], prim[P + 4], prim[P + 5]
     nc, rr = prim[P + 6], prim[P + 7]
@@ -171,44 +176,73 @@ def _row_disc(prim, xs, dy, c0, c1, trow):
         pz = t - c2_
         inside = px * px + py * py + pz * pz <= rr
         trow[col] = t if inside & (t > _EPS) & np.isfinite(t) else np.inf
+        lrow[col] = abs(dx * n0 + dy * n1 + n2) * inv_len[col]
+
+
+# The head light's Lambert factor |cos| = |n . p| / |p| at the hit p = t d on the ray
+# d = (dx, dy, 1), computed as |n . d| / |d| (t cancels), with 1/|d| read from a per-camera
+# table and divisions by r or |ba|^2 as products with their reciprocals: the square roots and
+# divisions were most of a pixel's cost. Mathematically the reference's formula; its last bit
+# may differ, which can move a colour by one level at a rare pixel (never depth or labels).
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _lam_sphere(prim, dx, dy, t):
-    C0, C1, C2, r = prim[P], prim[P + 1], prim[P + 2], prim[P + 3]
-    px, py, pz = dx * t, dy * t, t
-    return _lambert(px, py, pz, (px - C0) / r, (py - C1) / r, (pz - C2) / r)
+def _lam_sphere(prim, inv_r, dx, dy, t, inv_len):
+    C0, C1, C2 = prim[P], prim[P + 1], prim[P + 2]
+    nd = (dx * t - C0) * dx + (dy * t - C1) * dy + (t - C2)
+    return abs(nd) * inv_r * inv_len
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _lam_capsule(prim, dx, dy, t):
+def _lam_capsule(prim, inv_r, inv_baba, dx, dy, t, inv_len):
     p00, p01, p02 = prim[P], prim[P + 1], prim[P + 2]
     ba0, ba1, ba2 = prim[P + 6], prim[P + 7], prim[P + 8]
-    baba, r = prim[P + 9], prim[P + 12]
     px, py, pz = dx * t, dy * t, t
-    s = ((px - p00) * ba0 + (py - p01) * ba1 + (pz - p02) * ba2) / baba
-    s = min(max(s, 0.0), 1.0)
+    s = ((px - p00) * ba0 + (py - p01) * ba1 + (pz - p02) * ba2) * inv_baba
+    s = min(max(s, 0.0), 1.0)  # the nearest axis point: the hit's normal points away from it
     qx, qy, qz = p00 + s * ba0, p01 + s * ba1, p02 + s * ba2
-    return _lambert(px, py, pz, (px - qx) / r, (py - qy) / r, (pz - qz) / r)
+    nd = (px - qx) * dx + (py - qy) * dy + (pz - qz)
+    return abs(nd) * inv_r * inv_len
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _cast(prims, spans, xs, ys, xs32, ambient, diffuse, bgr, zbuf, color, labels):
+def _draw(prim, c0, c1, trow, lrow, ambient, diffuse, zrow, crow, labrow):
+    # the z-test over a span, and the depth, Lambert-shaded colour and label of each winner
+    label = np.int32(prim[LABEL])
+    b, g, r = np.float32(prim[BGR]), np.float32(prim[BGR + 1]), np.float32(prim[BGR + 2])
+    for col in range(c0, c1):
+        t = trow[col]
+        if t < zrow[col]:
+            zrow[col] = t
+            shade = np.float32(ambient + diffuse * lrow[col])
+            crow[col, 0] = np.uint8(shade * b + np.float32(0.5))
+            crow[col, 1] = np.uint8(shade * g + np.float32(0.5))
+            crow[col, 2] = np.uint8(shade * r + np.float32(0.5))
+            labrow[col] = label
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _cast(prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, color, labels):
     # row by row: cleared, then the primitives cast in order (per pixel the order, hence the
-    # winner of a tie, is the reference's). Serial on purpose: the workbench runs two trials
-    # at once on two cores, and threads that wait for each other fare badly on a busy machine.
+    # winner of a tie, is the reference's). Each kind's row pass computes the hit and its
+    # Lambert factor for the whole span in straight-line code that the compiler vectorises
+    # (the divisions and square roots are most of a pixel's cost); only the z-test and the
+    # writes run pixel by pixel. Serial on purpose: the workbench runs two trials at once on
+    # two cores, and threads that wait for each other fare badly on a busy machine.
     H, W = zbuf.shape
     trow = np.empty(W)
-    drow = np.empty(W, dtype=np.float32)
+    lrow = np.empty(W)
     odd = np.zeros(W, dtype=np.bool_)
     for row in range(H):
+        zrow, crow, labrow = zbuf[row], color[row], labels[row]
         for col in range(W):
-            zbuf[row, col] = np.inf
-            labels[row, col] = 0
-            color[row, col, 0] = bgr[0]
-            color[row, col, 1] = bgr[1]
-            color[row, col, 2] = bgr[2]
+            zrow[col] = np.inf
+            labrow[col] = 0
+            crow[col, 0] = bgr[0]
+            crow[col, 1] = bgr[1]
+            crow[col, 2] = bgr[2]
         dy = ys[row]
+        row_len = inv_len[row]
         for i in range(prims.shape[0]):
             c0, c1 = spans[i, row, 0], spans[i, row, 1]
             if c1 <= c0:
@@ -216,42 +250,17 @@ def _cast(prims, spans, xs, ys, xs32, ambient, diffuse, bgr, zbuf, color, labels
             prim = prims[i]
             kind = int(prim[KIND])
             if kind == SPHERE:
-                _row_sphere(prim, xs, dy, c0, c1, trow)
+                _row_sphere(prim, xs, dy, row_len, c0, c1, trow, lrow)
             elif kind == CAPSULE:
-                _row_capsule(prim, xs, dy, c0, c1, trow)
+                _row_capsule(prim, xs, dy, row_len, c0, c1, trow, lrow)
             elif kind == BOX:
-                _row_box(prim, xs32, np.float32(dy), c0, c1, trow, drow, odd)
+                _row_box(prim, xs32, dy, row_len, c0, c1, trow, lrow, odd)
+                for col in range(c0, c1):
+                    if odd[col]:  # a NaN in the slab test: the exact scalar path
+                        trow[col], lrow[col] = _box(prim, xs[col], dy)
             else:
-                _row_disc(prim, xs, dy, c0, c1, trow)
-            label = np.int32(prim[LABEL])
-            b = np.float32(prim[BGR])
-            g = np.float32(prim[BGR + 1])
-            r = np.float32(prim[BGR + 2])
-            for col in range(c0, c1):
-                t = trow[col]
-                dx = xs[col]
-                if kind == BOX and odd[col]:
-                    t, lam = _box(prim, dx, dy)
-                    if not t < zbuf[row, col]:
-                        continue
-                elif not t < zbuf[row, col]:
-                    continue
-                elif kind == SPHERE:
-                    lam = _lam_sphere(prim, dx, dy, t)
-                elif kind == CAPSULE:
-                    lam = _lam_capsule(prim, dx, dy, t)
-                elif kind == BOX:
-                    lam = abs(np.float64(drow[col])) / np.sqrt(dx * dx + dy * dy + 1.0)
-                else:
-                    lam = abs(dx * prim[P + 3] + dy * prim[P + 4] + prim[P + 5]) / np.sqrt(
-                        dx * dx + dy * dy + 1.0
-                    )
-                zbuf[row, col] = t
-                shade = np.float32(ambient + diffuse * lam)
-                color[row, col, 0] = np.uint8(shade * b + np.float32(0.5))
-                color[row, col, 1] = np.uint8(shade * g + np.float32(0.5))
-                color[row, col, 2] = np.uint8(shade * r + np.float32(0.5))
-                labels[row, col] = label
+                _row_disc(prim, xs, dy, row_len, c0, c1, trow, lrow)
+            _draw(prim, c0, c1, trow, lrow, ambient, diffuse, zrow, crow, labrow)
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -377,6 +386,14 @@ def _spans(prims, crops, fx, fy, cx, cy, height):
     return spans
 
 
+def inverse_ray_lengths(xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+    """(H, W) 1 / |(x, y, 1)| of every pixel's ray, for `xs` (W,) and `ys` (H,): fixed by the
+    intrinsics, so a camera computes it once and hands it to every `cast`."""
+    x2 = (xs * xs)[None, :]
+    y2 = (ys * ys)[:, None]
+    return 1.0 / np.sqrt(x2 + y2 + 1.0)
+
+
 def cast(
     prims: np.ndarray,
     crops: np.ndarray,
@@ -385,12 +402,16 @@ def cast(
     intrinsics: tuple[float, float, float, float],
     ambient: float,
     background_bgr: tuple[int, int, int],
+    inv_len: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Cast packed primitives `prims` (n, PRIM_COLUMNS) over their pixel `crops` (n, 4)
     (row0, row1, col0, col1); returns the z-buffer (H, W) float64 (inf = nothing hit), the
     colour (H, W, 3) uint8 BGR and the labels (H, W) int32. `xs` (W,), `ys` (H,): the
     normalised ray coordinates of the pixel columns and rows; `intrinsics` (fx, fy, cx, cy);
-    `ambient`: the unlit share of a colour."""
+    `ambient`: the unlit share of a colour; `inv_len` (H, W): `inverse_ray_lengths(xs, ys)`,
+    computed here when not given."""
+    if inv_len is None:
+        inv_len = inverse_ray_lengths(xs, ys)
     prims = np.ascontiguousarray(prims, dtype=np.float64).reshape(-1, PRIM_COLUMNS)
     crops = np.ascontiguousarray(crops, dtype=np.int64).reshape(-1, 4)
     fx, fy, cx, cy = (float(v) for v in intrinsics)
@@ -401,9 +422,9 @@ def cast(
     labels = np.empty((H, W), dtype=np.int32)
     bgr = np.array(background_bgr, dtype=np.uint8)
     xs32 = xs.astype(np.float32)
-    _cast(
-        prims, spans, xs, ys, xs32, float(ambient), float(1.0 - ambient), bgr, zbuf, color, labels
-    )
+    inv_len = np.ascontiguousarray(inv_len, dtype=np.float64)
+    diffuse = float(1.0 - ambient)
+    _cast(prims, spans, xs, ys, xs32, inv_len, float(ambient), diffuse, bgr, zbuf, color, labels)
     return zbuf, color, labels
 
 

@@ -110,6 +110,7 @@ class RGBDCamera:
         self._xs = (np.arange(cam.width, dtype=np.float64) - cam.cx) / cam.fx  # (W,)
         self._ys = (np.arange(cam.height, dtype=np.float64) - cam.cy) / cam.fy  # (H,)
         self._full = (0, cam.height, 0, cam.width)
+        self._inv_len: np.ndarray | None = None  # raster.inverse_ray_lengths, made by `render`
         # the inward normals of the view's five bounding planes and their lengths, for
         # `capsule_crop` (fixed by the intrinsics, so computed once, not per capsule and frame)
         normals = np.array(
@@ -333,8 +334,17 @@ class RGBDCamera:
         oMc = np.asarray(oMc, dtype=np.float64)
         prims, crops = self._pack(scene, oMc, roi)
         intrinsics = (cam.fx, cam.fy, cam.cx, cam.cy)
+        if self._inv_len is None:  # fixed by the intrinsics: computed on the first frame
+            self._inv_len = raster.inverse_ray_lengths(self._xs, self._ys)
         zbuf, color, labels = raster.cast(
-            prims, crops, self._xs, self._ys, intrinsics, opt.ambient, opt.background_bgr
+            prims,
+            crops,
+            self._xs,
+            self._ys,
+            intrinsics,
+            opt.ambient,
+            opt.background_bgr,
+            inv_len=self._inv_len,
         )
         depth = raster.depth_image(zbuf, cam.d_min, cam.d_max, opt.depth_noise_k, rng)
         return Frame(color=color, depth=depth, labels=labels, oMc=oMc)
