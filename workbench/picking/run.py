@@ -295,7 +295,16 @@ def _pick(
             accept=approachable_in(slide_world),
         )
     if not endpoints[0].success:
-        # Then along the line the fruit was seen along from the start (line_of_sight_endpoint).
+        # Then along the line the fruit was seen along from the start (line_of_sight_endpoint),
+        # its corridor only required to be free of contact: the start's centre estimate is off
+        # by 3-10 mm in a dense cluster, enough to close a corridor with clearance that is
+        # open. The servo refines the estimate and the final slide is checked against it, at
+        # `slide_margin`, before it is committed (free_slide below).
+        touch_world = world_type.from_scene(
+            estimated, robot.copy(), resolution=opt.resolution, include_target=False
+        )
+        if opt.world == "perceived":
+            touch_world = touch_world.with_octree(seen.points_world[keep], voxel=opt.voxel)
         first = line_of_sight_endpoint(
             estimated,
             robot,
@@ -303,9 +312,9 @@ def _pick(
             q0,
             arm.believed_pose(q0, CAMERA),
             endpoint_options,
-            accept=approachable_in(slide_world),
+            accept=approachable_in(touch_world),
             pick_distance=d_bar,
-            pick_valid=slide_world.is_state_valid,
+            pick_valid=touch_world.is_state_valid,
         )
         if first.success:
             endpoints = endpoints.with_first(first)
