@@ -151,10 +151,13 @@ def benchmark(
     """Rows (ours first, then OMPL's) and the per-run records, keyed by row name. checker:
     the validity checker every planner gets (`kernel` or `coal`)."""
     from workbench.bench.common import progress
-    from workbench.bench.planning import orchard_problems, run_planner
+    from workbench.bench.planning import WARM_UP_SEED, orchard_problems, run_planner, warm_up
     from workbench.peers.ompl_adapter import ASYMPTOTICALLY_OPTIMAL, PLANNERS
 
+    warm_up(checker)  # ours, then OMPL's bindings: neither's first timed run pays loading
     ompl_planners = tuple(ompl_planners or PLANNERS)
+    warm = orchard_problems(1, WARM_UP_SEED, endpoint_tries=1, checker=checker)[0]
+    run_ompl(warm, ompl_planners[0], options)
     names = [*ours, *(ompl_name(p) for p in ompl_planners)]
     records: dict[str, list[dict[str, Any]]] = {n: [] for n in names}
     cases = orchard_problems(runs, seed, endpoint_tries=1, checker=checker)

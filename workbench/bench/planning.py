@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import logging
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -82,6 +83,7 @@ def orchard_problems(
     return cases
 
 
+WARM_UP_SEED = 2  # an orchard scene whose IRRT path needs a B-spline (warm_up)
 ENDPOINT_ATOL = 1e-6  # rad: OMPL's goal threshold (peers); our planners end exactly on X_end
 
 
@@ -202,10 +204,23 @@ def benchmark(
     return [summarise_runs(p, records[p]) for p in planners], records
 
 
+@functools.cache
+def warm_up(checker: str = DEFAULT_CHECKER) -> None:
+    """Once per process, before anything is timed: one untimed plan and smoothing with
+    `checker`, so that numba's cached kernels are loaded and the lazily imported modules
+    (scipy.interpolate for the B-spline) are in, instead of inside the first timed run."""
+    from scipy.interpolate import BSpline  # noqa: F401  (what the smoothing imports lazily)
+
+    warm = orchard_problems(1, WARM_UP_SEED, checker=checker)[0]
+    for planner in ("irrt", "rrt-connect"):
+        run_planner(warm, planner, {})
+
+
 def _case_records(task: tuple) -> list[dict[str, Any]]:
     """Case i's records, one per planner: an executor task, so the case is built where it
     runs (the same problem as `orchard_problems(runs, seed)[i]`: it depends on seed + i only)."""
     index, seed, planners, params, endpoint, smoothing, checker = task
+    warm_up(checker)
     (case,) = orchard_problems(1, seed + index, **endpoint, checker=checker)
     case = dataclasses.replace(case, index=index)
     return [run_planner(case, p, params.get(p, {}), smoothing) for p in planners]
