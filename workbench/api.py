@@ -423,7 +423,7 @@ def solve(
 
 
 def checker_stats(world) -> dict[str, Any]:
-    """Which checker ran (`kernel` or `coal`) and whether its edges are certified."""
+    """Which checker ran (`kernel`, `spheres` or `coal`) and whether its edges are certified."""
     return {
         "checker": getattr(world, "checker", "coal"),
         "certified_edges": bool(getattr(world, "certified", False)),

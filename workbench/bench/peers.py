@@ -149,7 +149,7 @@ def benchmark(
     checker: str = "kernel",
 ) -> tuple[list[dict[str, Any]], dict[str, list[dict[str, Any]]]]:
     """Rows (ours first, then OMPL's) and the per-run records, keyed by row name. checker:
-    the validity checker every planner gets (`kernel` or `coal`)."""
+    the validity checker every planner gets (`kernel`, `spheres` or `coal`)."""
     from workbench.bench.common import progress
     from workbench.bench.planning import WARM_UP_SEED, orchard_problems, run_planner, warm_up
     from workbench.peers.ompl_adapter import ASYMPTOTICALLY_OPTIMAL, PLANNERS

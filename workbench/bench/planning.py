@@ -67,7 +67,7 @@ def orchard_problems(
 ) -> list[Case]:
     """The benchmark's problems: scene i = random_scene(seed + i), its X_end candidates drawn
     once (every planner meets the same ones). endpoint_tries: None for the pipeline's default;
-    checker: the validity checker (`kernel` or `coal`)."""
+    checker: the validity checker (`kernel`, `spheres` or `coal`)."""
     options = (
         EndpointOptions()
         if endpoint_tries is None
