@@ -108,7 +108,7 @@ class ExactFallback:
     # -- one state --------------------------------------------------------------------------
     def _evaluate(self, q: np.ndarray) -> _Node:
         w, m = self.world, self.world.model
-        node = _Node(q, self._n, len(m.sph), self._L)
+        node = _Node(self._n, len(m.sph), self._L)
         node.exempt = bool(K._is_exempt(q, w._params))
         K.state_clearance(
             q, *w._robot_args(False), *w._world_args(), w._params, node.exempt, False,
@@ -263,10 +263,9 @@ class ExactFallback:
 class _Node:
     """One checked state: kernel clearances, exact ones where measured, the placed arm."""
 
-    __slots__ = ("bounds", "centres", "clear", "exact", "exempt", "placed", "poses", "q", "T", "t")
+    __slots__ = ("bounds", "centres", "clear", "exact", "exempt", "placed", "poses", "T", "t")
 
-    def __init__(self, q: np.ndarray, n: int, spheres: int, parts: int) -> None:
-        self.q = q
+    def __init__(self, n: int, spheres: int, parts: int) -> None:
         self.t = 0.0
         self.exempt = False
         self.clear = np.empty(n)
