@@ -4,8 +4,10 @@ obstacle, the true shapes decide, so the kernel's states are coal's and its edge
 Hand-made cases use the upright arm's upper-arm tube (axis x = 0, y = 0.1198, radius 0.033)
 and a ball beside it; random cases are checked against coal, the exact reference."""
 
+import coal
 import numpy as np
 import pinocchio as pin
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -17,7 +19,7 @@ from workbench.robot.ur3 import collision_geometry
 from workbench.scene import random_scene
 from workbench.scene.model import Sphere
 from workbench.world import ArmWorld, KernelWorld, SphereWorld
-from workbench.world.exact import ExactParts
+from workbench.world.exact import OUTSIDE, ExactParts, inscribed_radius
 from workbench.world.shapes import sphere_obstacle
 
 UPRIGHT = np.array([0.0, -np.pi / 2, 0.0, -np.pi / 2, 0.0, 0.0])
@@ -60,6 +62,16 @@ def test_an_edge_that_sweeps_the_tube_through_the_ball_is_invalid():
     assert not ArmWorld(UR3(), ball, resolution=0.005).is_motion_valid(UPRIGHT, swung)
 
 
+def test_a_ball_a_millimetre_into_the_tube_collides_without_asking_coal():
+    # The tube's middle spheres overhang it by 2.6 mm and their inner spheres are the tube's
+    # own radius: 1 mm into the true shape, the inner sphere touches and the kernel decides.
+    world = KernelWorld(UR3(), ball_with_gap(-0.001))
+    wrists = UPRIGHT + np.array([0.0, 0.0, 0.0, 0.8, 0.8, 0.8])
+    assert not world.is_motion_valid(wrists, UPRIGHT)
+    assert not world.is_state_valid(UPRIGHT)
+    assert world.exact_distance_calls == 0
+
+
 def test_spheres_checker_is_the_kernel_without_fallback():
     world = SphereWorld(UR3(), ball_with_gap(0.001))
     assert world.checker == "spheres" and not world.exact_fallback
@@ -73,6 +85,37 @@ def test_the_fallback_counts_its_states_and_coal_calls():
     assert world.exact_states == 1 and world.exact_distance_calls >= 1
     world.reset_counters()
     assert world.exact_states == 0 and world.exact_distance_calls == 0
+
+
+# -- inner spheres --------------------------------------------------------------------------
+def test_inscribed_radius_by_hand():
+    cylinder = coal.Cylinder(0.03, 0.1)  # radius 3 cm, half length 5 cm, axis z
+    assert inscribed_radius(cylinder, np.array([0.01, 0.0, 0.02])) == pytest.approx(0.02)
+    assert inscribed_radius(cylinder, np.array([0.0, 0.0, 0.045])) == pytest.approx(0.005)
+    assert inscribed_radius(cylinder, np.array([0.0, 0.04, 0.0])) < 0.0
+    box = coal.Box(0.08, 0.02, 0.04)  # half sides 4, 1, 2 cm
+    assert inscribed_radius(box, np.array([0.01, 0.0, 0.015])) == pytest.approx(0.005)
+    assert inscribed_radius(box, np.array([0.0, 0.0, 0.0])) == pytest.approx(0.01)
+
+
+def test_every_inner_sphere_lies_inside_its_parts_true_shape():
+    model = SphereWorld(UR3()).model
+    parts = ExactParts(model)
+    directions = np.random.default_rng(0).normal(size=(40, 3))
+    directions /= np.linalg.norm(directions, axis=1, keepdims=True)
+    probe, request = coal.Sphere(1e-9), coal.DistanceRequest()
+    for k, (s0, s1) in enumerate(model.link_i[:, :2]):
+        M = parts.placement[k]
+        shape_pose = coal.Transform3s(M[:3, :3], M[:3, 3])
+        for s in range(s0, s1):
+            centre, radius = parts.inner[s, :3], parts.inner[s, 3]
+            if radius == OUTSIDE:
+                continue
+            for point in centre + radius * directions:  # on the inner sphere's surface
+                at = coal.Transform3s(np.eye(3), point)
+                d = coal.distance(parts.geometry[k], shape_pose, probe, at, request,
+                                  coal.DistanceResult())  # fmt: skip
+                assert d <= 1e-9, (model.link_names[k], s, d)
 
 
 # -- compiled helpers against numpy references ----------------------------------------------
@@ -157,19 +200,20 @@ def test_the_kernel_calls_a_state_free_exactly_when_coal_does(scene_seed, state_
 
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(scene_seed=st.integers(0, 400), state_seed=st.integers(0, 2**31))
-def test_spheres_deeper_than_their_padding_mean_the_true_shapes_collide(scene_seed, state_seed):
+def test_a_state_whose_inner_spheres_touch_collides_under_coal(scene_seed, state_seed):
     scene = random_scene(scene_seed)
     spheres, coal_world = SphereWorld.from_scene(scene), ArmWorld.from_scene(scene)
-    gate = ExactParts(spheres.model).gate
+    inner = ExactParts(spheres.model).inner
     m = spheres.model
     clear = np.empty(len(m.link_i) + len(m.self_pairs))
     T, centres = np.empty((7, 3, 4)), np.empty((len(m.sph), 3))
     bounds = np.empty((len(m.link_i), 3))
     rng = np.random.default_rng(state_seed)
     for q in rng.uniform(spheres.robot.lower, spheres.robot.upper, size=(150, 6)):
-        K.state_clearance(q, *spheres._robot_args(False), *spheres._world_args(),
-                          spheres._params, False, False, clear, T, centres, bounds)  # fmt: skip
-        if np.any(clear < -gate):
+        K.forward(q, m.frames0, m.axes, m.sph, m.link_i, m.link_bound, T, centres, bounds)
+        if K.placed_clearance(inner, m.link_i, m.link_bound, m.self_pairs,
+                              *spheres._world_args(), spheres._params, False, True, clear,
+                              centres, bounds):  # fmt: skip
             assert not coal_world.is_state_valid(q), q
 
 

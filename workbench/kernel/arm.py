@@ -12,17 +12,17 @@ The robot is a revolute chain of 6 joints. Arrays (float64 / int64 only, one spe
     rho_world (L, 6)   rho[k, j]: a bound on the distance from joint j's axis to the centre of any
                        sphere of part k (0 for joints not below k)
     rho_self (P, 6)    the same for the upper link of a pair, joints strictly between the two
+    sph_inner (m, 4)   the inner spheres: the same centres, radii that keep each one inside its
+                       part's true shape (edges only; = sph when the spheres are the truth)
 The world is the obstacle records (kernel.geometry) with a uniform grid over them. A state's
 clearances are (L + P,): per link, its smallest sphere-to-obstacle distance minus the world
 margin (capped at `cap`: farther obstacles are not searched); per self pair, the smallest
 sphere-to-sphere distance minus the self margin.
 
-params (25,) or (25 + L + P,): margin_world, margin_self, exempt_radius (< 0: none), cap,
-coarse, min_step, exempt q (6), lower (6), upper (6), coarse_self; then optionally one depth gate
-per clearance (a clearance below minus its gate means the true shapes collide, so edges tell
-COLLISION from TOUCH). A part (or part pair) whose bounding spheres are farther apart than
-coarse (coarse_self) takes that distance as its clearance, a lower bound, without measuring
-sphere by sphere. counts (2,): states checked, edges checked (incremented).
+params (25,): margin_world, margin_self, exempt_radius (< 0: none), cap, coarse, min_step,
+exempt q (6), lower (6), upper (6), coarse_self. A part (or part pair) whose bounding spheres
+are farther apart than coarse (coarse_self) takes that distance as its clearance, a lower
+bound, without measuring sphere by sphere. counts (2,): states checked, edges checked (incremented).
 
 Certified edges: along q(t) = q0 + t (q1 - q0) a point at distance rho_j from joint j's axis
 moves at most sum_j |dq_j| rho_j per unit t (each joint's rotation moves it at most
@@ -31,6 +31,11 @@ moves at most sum_j |dq_j| rho_j per unit t (each joint's rotation moves it at m
 pair the clearances at its two ends add up to more than that bound over its length; otherwise
 it is halved (breadth first: the bisection order) until certified, a state collides, or the
 segment is shorter than min_step in every joint (then invalid, conservatively).
+
+Where a checked state's spheres touch, its inner spheres tell the two kinds of contact apart:
+an inner sphere lies inside the true shape, so when it touches, the true shape does too
+(COLLISION); otherwise only the padding touches (TOUCH) and the caller may decide on the true
+shapes (workbench.world.exact).
 """
 
 from __future__ import annotations
@@ -42,13 +47,11 @@ import numpy as np
 
 from workbench.kernel.geometry import point_distance
 
-# An edge's status. With depth gates in params (below) COLLISION means the true shapes collide
-# at a checked state and TOUCH that only the spheres do there; without them every sphere
-# contact is a COLLISION.
+# An edge's status. COLLISION: the inner spheres (so the true shapes) collide at a checked
+# state; TOUCH: only the spheres do there.
 FREE, COLLISION, UNCERTIFIED, TOUCH = 0, 1, 2, 3
 BIG = 1e9
 MAX_NODES = 1024  # states per edge; beyond it the edge is UNCERTIFIED (invalid)
-HEAD = 25  # params before the optional per-clearance depth gates
 
 
 @numba.njit(cache=True)
@@ -180,6 +183,20 @@ def state_clearance(
     """Fill clear (L + P,) at q; True when some clearance is <= 0 (a collision). exempt: check
     without margins. early: return at the first collision (clear is then partial)."""
     forward(q, frames0, axes, sph, link_i, link_bound, T, centres, bounds)
+    return placed_clearance(
+        sph, link_i, link_bound, self_pairs, obs, grid_f, grid_i, cell_start, cell_items,
+        global_items, stamp, params, exempt, early, clear, centres, bounds,
+    )  # fmt: skip
+
+
+@numba.njit(cache=True)
+def placed_clearance(
+    sph, link_i, link_bound, self_pairs, obs, grid_f, grid_i, cell_start, cell_items,
+    global_items, stamp, params, exempt, early, clear, centres, bounds,
+) -> bool:  # fmt: skip
+    """`state_clearance` of spheres already placed by `forward` (centres, bounds). The radii
+    are sph[:, 3]: smaller radii about the same centres (the inner spheres) keep the bounds
+    valid."""
     mw = 0.0 if exempt else params[0]
     ms = 0.0 if exempt else params[1]
     cap, coarse = params[3], params[4]
@@ -243,28 +260,24 @@ def check_state(
 
 @numba.njit(cache=True)
 def _contact(
-    q, frames0, axes, sph, link_i, link_bound, self_pairs, obs, grid_f, grid_i, cell_start,
-    cell_items, global_items, stamp, params, exempt, clear, T, centres, bounds,
+    sph_inner, link_i, link_bound, self_pairs, obs, grid_f, grid_i, cell_start, cell_items,
+    global_items, stamp, params, exempt, clear, centres, bounds,
 ) -> int:  # fmt: skip
-    """The status of a state whose spheres touch something: COLLISION when some clearance is
-    deeper than its gate params[HEAD + i] (the padding: the true shape is inside the obstacle
-    too), else TOUCH; COLLISION when params carry no gates."""
-    if params.shape[0] == HEAD:
+    """The status of a placed state whose spheres touch something: COLLISION when one of the
+    inner spheres does too (they lie inside the true shapes, so those collide), else TOUCH.
+    With sph_inner = sph (no true shapes known) every contact is a COLLISION."""
+    if placed_clearance(
+        sph_inner, link_i, link_bound, self_pairs, obs, grid_f, grid_i, cell_start, cell_items,
+        global_items, stamp, params, exempt, True, clear, centres, bounds,
+    ):  # fmt: skip
         return COLLISION
-    state_clearance(
-        q, frames0, axes, sph, link_i, link_bound, self_pairs, obs, grid_f, grid_i, cell_start,
-        cell_items, global_items, stamp, params, exempt, False, clear, T, centres, bounds,
-    )  # fmt: skip
-    for i in range(clear.shape[0]):
-        if clear[i] < -params[HEAD + i]:
-            return COLLISION
     return TOUCH
 
 
 @numba.njit(cache=True)
 def check_edge(
-    q0, q1, frames0, axes, sph, link_i, link_bound, self_pairs, rho_world, rho_self, obs,
-    grid_f, grid_i, cell_start, cell_items, global_items, stamp, params, counts, work,
+    q0, q1, frames0, axes, sph, link_i, link_bound, self_pairs, rho_world, rho_self, sph_inner,
+    obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp, params, counts, work,
 ) -> int:  # fmt: skip
     """FREE when every configuration on q0 -> q1 is certified free, COLLISION (or TOUCH) when
     a checked state collides (q1 first, then q0, then midpoints breadth first), else
@@ -307,9 +320,9 @@ def check_edge(
         ):  # fmt: skip
             work[MAX_NODES, 0] = t_of[node]
             return _contact(
-                q, frames0, axes, sph, link_i, link_bound, self_pairs, obs, grid_f, grid_i,
-                cell_start, cell_items, global_items, stamp, params, exempt[node], clear[node],
-                T, centres, bounds,
+                sph_inner, link_i, link_bound, self_pairs, obs, grid_f, grid_i, cell_start,
+                cell_items, global_items, stamp, params, exempt[node], clear[node], centres,
+                bounds,
             )  # fmt: skip
     n_nodes = 2
     seg[0, 0], seg[0, 1] = 1, 0
@@ -346,9 +359,9 @@ def check_edge(
         ):  # fmt: skip
             work[MAX_NODES, 0] = t_of[mid]
             return _contact(
-                q, frames0, axes, sph, link_i, link_bound, self_pairs, obs, grid_f, grid_i,
-                cell_start, cell_items, global_items, stamp, params, exempt[mid], clear[mid],
-                T, centres, bounds,
+                sph_inner, link_i, link_bound, self_pairs, obs, grid_f, grid_i, cell_start,
+                cell_items, global_items, stamp, params, exempt[mid], clear[mid], centres,
+                bounds,
             )  # fmt: skip
         seg[tail, 0], seg[tail, 1] = a, mid
         seg[tail + 1, 0], seg[tail + 1, 1] = mid, b
@@ -359,14 +372,15 @@ def check_edge(
 @numba.njit(cache=True)
 def first_invalid_edge(
     origin, targets, frames0, axes, sph, link_i, link_bound, self_pairs, rho_world, rho_self,
-    obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp, params, counts, work,
+    sph_inner, obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp, params, counts,
+    work,
 ) -> int:  # fmt: skip
     """Index of the first target whose edge from origin is not FREE; len(targets) if none."""
     for i in range(targets.shape[0]):
         status = check_edge(
             origin, targets[i], frames0, axes, sph, link_i, link_bound, self_pairs, rho_world,
-            rho_self, obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp, params,
-            counts, work,
+            rho_self, sph_inner, obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp,
+            params, counts, work,
         )  # fmt: skip
         if status != FREE:
             return i
@@ -375,8 +389,8 @@ def first_invalid_edge(
 
 @numba.njit(cache=True)
 def path_is_free(
-    path, frames0, axes, sph, link_i, link_bound, self_pairs, rho_world, rho_self, obs,
-    grid_f, grid_i, cell_start, cell_items, global_items, stamp, params, counts, work,
+    path, frames0, axes, sph, link_i, link_bound, self_pairs, rho_world, rho_self, sph_inner,
+    obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp, params, counts, work,
 ) -> bool:  # fmt: skip
     """Every vertex and every segment of path (n, 6) FREE."""
     if path.shape[0] == 1:
@@ -387,8 +401,8 @@ def path_is_free(
     for i in range(path.shape[0] - 1):
         status = check_edge(
             path[i], path[i + 1], frames0, axes, sph, link_i, link_bound, self_pairs, rho_world,
-            rho_self, obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp, params,
-            counts, work,
+            rho_self, sph_inner, obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp,
+            params, counts, work,
         )  # fmt: skip
         if status != FREE:
             return False

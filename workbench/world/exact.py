@@ -4,10 +4,11 @@ The spheres stand up to a few centimetres off the arm's true shapes (the joint h
 faces), so near an obstacle the kernel alone calls free states colliding and cannot certify
 edges that are free. Where that happens this module answers with the true shapes:
 
-- A state: a part (or part pair) whose sphere clearance is <= 0 but not below minus its
-  padding is measured exactly by coal against the obstacles its spheres reach. Deeper than the
-  padding the true shape collides too (the spheres lie within `padding` of it and the shapes are
-  convex), so coal is not asked. The answer is coal's.
+- A state: a part (or part pair) whose sphere clearance is <= 0 is measured exactly by coal
+  against the obstacles its spheres reach, unless one of its inner spheres touches too. An inner
+  sphere has a sphere's centre and the radius of the largest ball about it inside the true shape
+  (`inner_spheres`), so when it reaches an obstacle, so does the true shape: coal is not asked.
+  Otherwise the answer is coal's.
 - An edge: the kernel's bisection, with a certificate per part and pair that uses the exact
   distance where it has one. A point of a true shape lies inside one of its part's spheres, so it
   is at most rho + r_max from a joint's axis and moves at most sum_j |dq_j| (rho_kj + r_max_k)
@@ -32,7 +33,9 @@ from workbench.world.shapes import rotation_z_to
 from workbench.world.spheres import SphereModel, link_paddings
 
 GJK_SLACK = 1e-6  # m: coal's distances are converged to about this; subtracted to stay safe
-GATE_SLACK = 1e-3  # m: a part this much deeper than its padding collides without asking coal
+PADDING_SLACK = 1e-3  # m: added to the spheres' padding when searching for near obstacles
+INNER_SLACK = 1e-6  # m: taken off the inner spheres' radii (rounding)
+OUTSIDE = -1e9  # the inner radius of a centre outside its true shape: it never touches
 EXACT_MAX_NODES = 64  # states per edge in the fallback; an edge that needs more is refused
 
 
@@ -53,6 +56,35 @@ def _record_geometry(row: np.ndarray) -> tuple[coal.CollisionGeometry, coal.Tran
     if kind == BOX:
         return coal.Box(*(2.0 * b)), _transform(row[8:17].reshape(3, 3), a)
     raise ValueError(f"obstacle record kind {kind!r} is not supported")
+
+
+def inscribed_radius(geometry: coal.CollisionGeometry, p: np.ndarray) -> float:
+    """The radius of the largest ball about p (in the shape's frame) inside the shape; <= 0
+    when p is not inside. Cylinders (coal's: axis z), boxes, spheres and capsules."""
+    if isinstance(geometry, coal.Cylinder):
+        radial = geometry.radius - math.hypot(p[0], p[1])
+        return min(radial, geometry.halfLength - abs(p[2]))
+    if isinstance(geometry, coal.Box):
+        return float(np.min(geometry.halfSide - np.abs(p)))
+    if isinstance(geometry, coal.Sphere):
+        return geometry.radius - float(np.linalg.norm(p))
+    if isinstance(geometry, coal.Capsule):
+        z = min(max(p[2], -geometry.halfLength), geometry.halfLength)
+        return geometry.radius - math.hypot(p[0], p[1], p[2] - z)
+    return OUTSIDE  # another shape: its spheres never decide a collision alone
+
+
+def inner_spheres(model: SphereModel, geometry: list, placement: np.ndarray) -> np.ndarray:
+    """(m, 4) the kernel's spheres with the radius of the largest ball about each centre inside
+    its part's true shape (less INNER_SLACK; OUTSIDE for a centre outside it)."""
+    inner = model.sph.copy()
+    for k, (s0, s1) in enumerate(model.link_i[:, :2]):
+        M = placement[k]
+        local = (model.sph[s0:s1, :3] - M[:3, 3]) @ M[:3, :3]  # the shape's frame
+        for s, p in zip(range(s0, s1), local, strict=True):
+            rho = inscribed_radius(geometry[k], p) - INNER_SLACK
+            inner[s, 3] = rho if rho > 0.0 else OUTSIDE
+    return inner
 
 
 class ExactParts:
@@ -84,8 +116,9 @@ class ExactParts:
             np.arange(1, 7)[None, :] <= joint[hi, None]
         )
         self.extra_self = np.where(between, r_max[hi, None], 0.0)  # (P, 6)
-        # How deep a sphere clearance may go before the true shape surely collides.
-        self.gate = np.concatenate([pad, pad[lo] + pad[hi]]) + GATE_SLACK
+        # How much farther the true shapes may be than the spheres, per clearance.
+        self.padding = np.concatenate([pad, pad[lo] + pad[hi]]) + PADDING_SLACK
+        self.inner = inner_spheres(model, self.geometry, self.placement)
         self.n_parts = L
 
 
@@ -102,6 +135,7 @@ class ExactFallback:
         self._L = len(m.link_i)
         self._n = self._L + len(m.self_pairs)
         self._no_shift = np.zeros(self._n)
+        self._scratch = np.empty(self._n)
         self.distance_calls = 0
         self.states = 0
 
@@ -149,7 +183,7 @@ class ExactFallback:
         if i < self._L:  # a part against the world
             # Every obstacle nearer to the true shape than `reach` is within reach of its
             # spheres; farther ones are farther from the true shape as well.
-            reach = node.clear[i] + mw + self.parts.gate[i]
+            reach = node.clear[i] + mw + self.parts.padding[i]
             g = w._grid
             near = K.part_obstacles(
                 i, node.centres, node.bounds, m.sph, m.link_i, m.link_bound, w.records, g.f,
@@ -175,8 +209,12 @@ class ExactFallback:
         touching = np.flatnonzero(node.clear <= 0.0)
         if len(touching) == 0:
             return False
-        if np.any(node.clear[touching] < -self.parts.gate[touching]):
-            return True  # deeper than the padding: the true shape is inside the obstacle
+        w, m = self.world, self.world.model
+        if K.placed_clearance(
+            self.parts.inner, m.link_i, m.link_bound, m.self_pairs, *w._world_args(),
+            w._params, node.exempt, True, self._scratch, node.centres, node.bounds,
+        ):  # fmt: skip
+            return True  # an inner sphere touches: the true shape does too
         return any(self.exact(node, int(i)) <= 0.0 for i in touching)
 
     def is_state_valid(self, q: np.ndarray) -> bool:

@@ -213,14 +213,17 @@ class KernelWorld:
         self._coal: ArmWorld | None = None
         self.exact_fallback = bool(exact_fallback)
         self._exact = ExactFallback(self, parts) if exact_fallback else None
-        self._params = self._pack_params(parts.gate if exact_fallback else ())
+        self._params = self._pack_params()
+        # Edges tell a collision of the true shapes from a touch of the padding by the inner
+        # spheres; without the fallback the spheres are the truth (every touch collides).
+        self._sph_inner = parts.inner if exact_fallback else self.model.sph
 
-    def _pack_params(self, gates) -> np.ndarray:
+    def _pack_params(self) -> np.ndarray:
         exempt = np.zeros(6) if self.exempt is None else self.exempt
         radius = -1.0 if self.exempt is None else self.exempt_radius
         limits = (self.robot.lower, self.robot.upper)
         head = [self.margin, self.self_margin, radius, self._grid.cap, COARSE, MIN_STEP]
-        return np.concatenate([head, exempt, *limits, [COARSE_SELF], gates]).astype(float)
+        return np.concatenate([head, exempt, *limits, [COARSE_SELF]]).astype(float)
 
     @classmethod
     def from_scene(
@@ -291,10 +294,11 @@ class KernelWorld:
             self._exact.states = self._exact.distance_calls = 0
 
     # -- queries ------------------------------------------------------------------------
-    def _robot_args(self, with_rho: bool) -> tuple:
+    def _robot_args(self, edges: bool) -> tuple:
+        """The robot's arrays for the kernel's state functions, or (edges) its edge functions."""
         m = self.model
         head = (m.frames0, m.axes, m.sph, m.link_i, m.link_bound, m.self_pairs)
-        return (*head, m.rho_world, m.rho_self) if with_rho else head
+        return (*head, m.rho_world, m.rho_self, self._sph_inner) if edges else head
 
     def _world_args(self) -> tuple:
         g = self._grid
