@@ -205,7 +205,12 @@ class ExactFallback:
         return value
 
     def collides(self, node: _Node) -> bool:
-        """True when the state collides with the true shapes."""
+        """True when the state collides with the true shapes (decided once per node)."""
+        if node.collides is None:
+            node.collides = self._collides(node)
+        return node.collides
+
+    def _collides(self, node: _Node) -> bool:
         touching = np.flatnonzero(node.clear <= 0.0)
         if len(touching) == 0:
             return False
@@ -232,7 +237,15 @@ class ExactFallback:
         params = self.world._params
         if not (K._within_limits(q1, params) and K._within_limits(q0, params)):
             return False
-        if touched is not None and self.collides(self._evaluate(q0 + touched * (q1 - q0))):
+        seen: dict[float, _Node] = {}  # states by t: the touched one is met again below
+
+        def state(t: float) -> _Node:
+            if t not in seen:
+                seen[t] = self._evaluate(q0 + t * (q1 - q0))
+                seen[t].t = t
+            return seen[t]
+
+        if touched is not None and self.collides(state(touched)):
             return False
         m = self.world.model
         dq = np.abs(q1 - q0)
@@ -242,14 +255,10 @@ class ExactFallback:
             [self.parts.extra_world @ dq, self.parts.extra_self @ dq]
         )
         margins = np.where(np.arange(self._n) < self._L, self.world.margin, self.world.self_margin)
-        ends = []
         for t in (1.0, 0.0):
-            node = self._evaluate(q0 + t * (q1 - q0))
-            node.t = t
-            if self.collides(node):
+            if self.collides(state(t)):
                 return False
-            ends.append(node)
-        queue = deque([(ends[1], ends[0])])
+        queue = deque([(seen[0.0], seen[1.0])])
         budget = EXACT_MAX_NODES - 2
         failing = np.empty(self._n, dtype=np.int64)
         while queue:
@@ -260,9 +269,7 @@ class ExactFallback:
             if length * span < params[5] or budget == 0:
                 return False
             budget -= 1
-            t = 0.5 * (a.t + b.t)
-            mid = self._evaluate(q0 + t * (q1 - q0))
-            mid.t = t
+            mid = state(0.5 * (a.t + b.t))
             if self.collides(mid):
                 return False
             queue.extend(((a, mid), (mid, b)))
@@ -301,11 +308,14 @@ class ExactFallback:
 class _Node:
     """One checked state: kernel clearances, exact ones where measured, the placed arm."""
 
-    __slots__ = ("bounds", "centres", "clear", "exact", "exempt", "placed", "poses", "T", "t")
+    __slots__ = (
+        "bounds", "centres", "clear", "collides", "exact", "exempt", "placed", "poses", "T", "t"
+    )  # fmt: skip
 
     def __init__(self, n: int, spheres: int, parts: int) -> None:
         self.t = 0.0
         self.exempt = False
+        self.collides: bool | None = None  # under the true shapes, once decided
         self.clear = np.empty(n)
         self.exact = np.full(n, np.nan)
         self.T = np.empty((7, 3, 4))
