@@ -799,6 +799,9 @@ class Workbench:
         self.server.on_client_connect(quiet_loop_errors)
         self.server.on_client_connect(self._connect)
         self.server.on_client_disconnect(self._disconnect)
+        from workbench.server.warm import start_warm_up
+
+        start_warm_up()  # while the page loads: the user's first plan is not the process's
 
     @property
     def url(self) -> str:
