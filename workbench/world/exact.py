@@ -27,6 +27,8 @@ import coal
 import numpy as np
 
 from workbench.kernel import arm as K
+from workbench.kernel import certify as C
+from workbench.kernel import gjk
 from workbench.kernel.geometry import BOX, CAPSULE, SPHERE
 from workbench.robot.ur3 import collision_geometry
 from workbench.world.shapes import rotation_z_to
@@ -36,7 +38,7 @@ GJK_SLACK = 1e-6  # m: coal's distances are converged to about this; subtracted 
 PADDING_SLACK = 1e-3  # m: added to the spheres' padding when searching for near obstacles
 INNER_SLACK = 1e-6  # m: taken off the inner spheres' radii (rounding)
 OUTSIDE = -1e9  # the inner radius of a centre outside its true shape: it never touches
-EXACT_MAX_NODES = 64  # states per edge in the fallback; an edge that needs more is refused
+EXACT_MAX_NODES = C.EXACT_MAX_NODES  # states per edge in the fallback; more: refused
 
 
 def _transform(R: np.ndarray, p: np.ndarray) -> coal.Transform3s:
@@ -87,6 +89,15 @@ def inner_spheres(model: SphereModel, geometry: list, placement: np.ndarray) -> 
     return inner
 
 
+def _part_record(geometry: coal.CollisionGeometry, M: np.ndarray) -> np.ndarray:
+    """A part's true shape as a kernel shape record (workbench.kernel.gjk), posed by M (4, 4)."""
+    if isinstance(geometry, coal.Cylinder):
+        return gjk.cylinder_record(M[:3, 3], M[:3, :3], geometry.radius, geometry.halfLength)
+    if isinstance(geometry, coal.Box):
+        return gjk.box_record(M[:3, 3], M[:3, :3], geometry.halfSide)
+    raise ValueError(f"robot: the kernel's exact fallback has no {type(geometry).__name__} shape")
+
+
 class ExactParts:
     """The arm's true collision shapes, one per kernel part, and their extra motion bounds."""
 
@@ -120,6 +131,12 @@ class ExactParts:
         self.padding = np.concatenate([pad, pad[lo] + pad[hi]]) + PADDING_SLACK
         self.inner = inner_spheres(model, self.geometry, self.placement)
         self.n_parts = L
+        # The compiled fallback's view (workbench.kernel.certify): shapes in their joint's
+        # frame, and the widening of every entry's motion bound.
+        self.records = np.array(
+            [_part_record(g, M) for g, M in zip(self.geometry, self.placement, strict=True)]
+        )
+        self.extra = np.ascontiguousarray(np.vstack([self.extra_world, self.extra_self]))
 
 
 class ExactFallback:
@@ -138,6 +155,9 @@ class ExactFallback:
         self._scratch = np.empty(self._n)
         self.distance_calls = 0
         self.states = 0
+
+    def reset_counters(self) -> None:
+        self.states = self.distance_calls = 0
 
     # -- one state --------------------------------------------------------------------------
     def _evaluate(self, q: np.ndarray) -> _Node:
@@ -323,3 +343,44 @@ class _Node:
         self.bounds = np.empty((parts, 3))
         self.placed: np.ndarray | None = None  # (parts, 3, 4) shape poses, on first need
         self.poses: list = [None] * parts
+
+
+class CompiledFallback:
+    """`ExactFallback`'s algorithm compiled (workbench.kernel.certify, GJK distances): the
+    kernel world's default. Same interface; its distances are certified lower bounds within
+    1e-9 m of the truth where coal's are within its GJK tolerance (1e-6), so the two can differ
+    on a clearance that close to zero."""
+
+    def __init__(self, world, parts: ExactParts) -> None:
+        m = world.model
+        self.world = world
+        self._robot = (
+            m.frames0, m.axes, m.sph, m.link_i, m.link_bound, m.self_pairs, parts.inner,
+            parts.records, parts.padding,
+        )  # fmt: skip
+        self._rho = (m.rho_world, m.rho_self, parts.extra)
+        self._counts = np.zeros(2, dtype=np.int64)
+
+    @property
+    def states(self) -> int:
+        return int(self._counts[0])
+
+    @property
+    def distance_calls(self) -> int:
+        return int(self._counts[1])
+
+    def reset_counters(self) -> None:
+        self._counts[:] = 0
+
+    def is_state_valid(self, q: np.ndarray) -> bool:
+        w = self.world
+        return bool(C.exact_state_valid(q, self._robot, w._world_args(), w._params, self._counts))
+
+    def is_motion_valid(self, q0: np.ndarray, q1: np.ndarray, touched: float | None = None) -> bool:
+        w = self.world
+        t = -1.0 if touched is None else float(touched)
+        return bool(
+            C.exact_edge(
+                q0, q1, t, self._robot, self._rho, w._world_args(), w._params, self._counts
+            )
+        )

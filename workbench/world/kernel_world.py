@@ -23,7 +23,7 @@ from workbench.kernel.geometry import BOX, CAPSULE, RECORD, SPHERE, bounding_box
 from workbench.robot.ur3 import UR3, pose_from_xyz_rpy
 from workbench.scene.model import Scene
 from workbench.world.arm import DEFAULT_RESOLUTION, ArmWorld, check_world_options
-from workbench.world.exact import ExactFallback, ExactParts
+from workbench.world.exact import CompiledFallback, ExactFallback, ExactParts
 from workbench.world.shapes import (
     Obstacle,
     box_obstacle,
@@ -179,14 +179,16 @@ class KernelWorld:
         exempt: np.ndarray | None = None,
         exempt_radius: float = 0.0,
         exact_fallback: bool = True,
+        exact_reference: bool = False,
         _shared: tuple | None = None,
     ) -> None:
         """As `ArmWorld`: margin / self_margin (m) inflate the spheres against the world / each
         other; states within `exempt_radius` (rad, max norm) of `exempt` are checked without
         them. resolution (rad) is the coal recheck's and smoothing's, not the kernel's.
         exact_fallback: where the spheres refuse a state or an edge, decide it on the true
-        shapes with coal's distances (workbench.world.exact); off, the spheres alone decide
-        (conservative, with false alarms within the padding)."""
+        shapes (workbench.world.exact: compiled, GJK distances); off, the spheres alone decide
+        (conservative, with false alarms within the padding). exact_reference: the fallback
+        in Python with coal's distances instead (the compiled one's reference, slower)."""
         check_world_options(resolution, margin, self_margin)
         self.robot = robot
         self.obstacles = obstacles if isinstance(obstacles, SceneObstacles) else list(obstacles)
@@ -212,7 +214,9 @@ class KernelWorld:
         self._work = np.empty((K.MAX_NODES + 1, n_clear))
         self._coal: ArmWorld | None = None
         self.exact_fallback = bool(exact_fallback)
-        self._exact = ExactFallback(self, parts) if exact_fallback else None
+        self.exact_reference = bool(exact_reference)
+        fallback = ExactFallback if exact_reference else CompiledFallback
+        self._exact = fallback(self, parts) if exact_fallback else None
         self._params = self._pack_params()
         # Edges tell a collision of the true shapes from a touch of the padding by the inner
         # spheres; without the fallback the spheres are the truth (every touch collides).
@@ -257,7 +261,11 @@ class KernelWorld:
         static = [self.obstacles[i] for i, n in enumerate(names) if n.startswith("boxes[")]
         obstacles = [*static, octree_obstacle(points_world, voxel)]
         return type(self)(
-            self.robot.copy(), obstacles, **self._options(), exact_fallback=self.exact_fallback
+            self.robot.copy(),
+            obstacles,
+            **self._options(),
+            exact_fallback=self.exact_fallback,
+            exact_reference=self.exact_reference,
         )
 
     def copy(self) -> KernelWorld:
@@ -266,6 +274,7 @@ class KernelWorld:
             self.obstacles,
             **self._options(),
             exact_fallback=self.exact_fallback,
+            exact_reference=self.exact_reference,
             _shared=self._shared,
         )
 
@@ -291,7 +300,7 @@ class KernelWorld:
     def reset_counters(self) -> None:
         self._counts[:] = 0
         if self._exact is not None:
-            self._exact.states = self._exact.distance_calls = 0
+            self._exact.reset_counters()
 
     # -- queries ------------------------------------------------------------------------
     def _robot_args(self, edges: bool) -> tuple:
