@@ -13,13 +13,20 @@ from hypothesis import strategies as st
 
 from workbench import api
 from workbench.kernel import arm as K
+from workbench.kernel import certify as C
 from workbench.kernel.geometry import point_distances
 from workbench.robot import UR3
 from workbench.robot.ur3 import collision_geometry
 from workbench.scene import random_scene
 from workbench.scene.model import Sphere
 from workbench.world import ArmWorld, KernelWorld, SphereWorld
-from workbench.world.exact import OUTSIDE, ExactParts, inscribed_radius
+from workbench.world.exact import (
+    OUTSIDE,
+    CompiledFallback,
+    ExactFallback,
+    ExactParts,
+    inscribed_radius,
+)
 from workbench.world.shapes import sphere_obstacle
 
 UPRIGHT = np.array([0.0, -np.pi / 2, 0.0, -np.pi / 2, 0.0, 0.0])
@@ -241,3 +248,47 @@ def test_a_start_the_spheres_call_colliding_is_planned_from_with_the_kernel():
     result = api.plan(scene, "irrt", seed=10)
     assert result.success and result.stats["checker"] == "kernel"
     assert result.stats["coal_recheck_valid"]
+
+
+# -- the compiled fallback against its Python + coal reference -------------------------------
+def test_placed_part_shapes_are_pinocchios_geometry_placements():
+    world = KernelWorld(UR3())
+    m, parts = world.model, ExactParts(world.model)
+    q = np.array([0.3, -1.1, 0.7, -0.4, 1.2, 0.5])
+    T, centres, bounds = (
+        np.empty((7, 3, 4)),
+        np.empty((len(m.sph), 3)),
+        np.empty((len(m.link_i), 3)),
+    )
+    K.forward(q, m.frames0, m.axes, m.sph, m.link_i, m.link_bound, T, centres, bounds)
+    placed = np.empty_like(parts.records)
+    C.place_parts(T, m.link_i, parts.records, placed)
+    reference = np.empty((len(m.link_i), 3, 4))
+    K.part_poses(T, m.link_i, parts.placement, reference)
+    np.testing.assert_allclose(placed[:, 1:4], reference[:, :, 3], atol=1e-12)
+    np.testing.assert_allclose(placed[:, 8:17].reshape(-1, 3, 3), reference[:, :, :3], atol=1e-12)
+
+
+def test_the_kernel_world_runs_the_compiled_fallback_unless_the_reference_is_asked_for():
+    ball = ball_with_gap(0.001)
+    assert isinstance(KernelWorld(UR3(), ball)._exact, CompiledFallback)
+    reference = KernelWorld(UR3(), ball, exact_reference=True)
+    assert isinstance(reference._exact, ExactFallback)
+    assert isinstance(reference.copy()._exact, ExactFallback)
+
+
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(scene_seed=st.integers(0, 400), edge_seed=st.integers(0, 2**31))
+def test_the_compiled_fallback_decides_states_and_edges_as_its_reference(scene_seed, edge_seed):
+    """Short edges between random states, where the spheres often touch; both fallbacks see
+    the same kernel refusals, so they also count the same states."""
+    scene = random_scene(scene_seed)
+    compiled = KernelWorld.from_scene(scene)
+    reference = KernelWorld(compiled.robot.copy(), compiled.obstacles, exact_reference=True)
+    rng = np.random.default_rng(edge_seed)
+    for _ in range(60):
+        a = rng.uniform(compiled.robot.lower, compiled.robot.upper)
+        b = a + rng.normal(scale=0.15, size=6)
+        assert compiled.is_state_valid(a) == reference.is_state_valid(a), a
+        assert compiled.is_motion_valid(a, b) == reference.is_motion_valid(a, b), (a, b)
+    assert compiled.exact_states == reference.exact_states

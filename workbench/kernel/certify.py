@@ -36,6 +36,7 @@ from workbench.kernel.arm import (
 from workbench.kernel.geometry import point_distance
 from workbench.kernel.gjk import shape_distance
 
+ROUNDING_SLACK = 1e-9  # m: off every GJK distance (its lower bound may exceed by rounding)
 EXACT_MAX_NODES = 64  # bisection states per edge (ends included); an edge needing more is refused
 _UNKNOWN, _FREE, _COLLIDES = -1, 0, 1
 
@@ -74,7 +75,7 @@ def _visit_exact(obs, o, placed, k, sph, centres, s0, s1, cx, cy, cz, radius, va
     if near >= value:
         return value
     ex_counts[1] += 1
-    return min(value, shape_distance(placed, k, obs, o))
+    return min(value, shape_distance(placed, k, obs, o) - ROUNDING_SLACK)
 
 
 @numba.njit(cache=True)
@@ -136,7 +137,7 @@ def _entry_exact(
         return value - mw
     a, b = self_pairs[i - L, 0], self_pairs[i - L, 1]
     ex_counts[1] += 1
-    return shape_distance(placed, a, placed, b) - ms
+    return shape_distance(placed, a, placed, b) - ROUNDING_SLACK - ms
 
 
 @numba.njit(cache=True)

@@ -1,0 +1,102 @@
+"""The compiled GJK distances (workbench.kernel.gjk) against hand-computed cases and coal."""
+
+from __future__ import annotations
+
+import coal
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
+
+from workbench.kernel import gjk
+from workbench.kernel.geometry import CAPSULE, RECORD, SPHERE
+
+KINDS = ("sphere", "capsule", "box", "cylinder")
+
+
+def sphere_row(centre, radius):
+    row = np.zeros(RECORD)
+    row[0], row[1:4], row[7] = SPHERE, centre, radius
+    return row
+
+
+def capsule_row(a, b, radius):
+    row = np.zeros(RECORD)
+    row[0], row[1:4], row[4:7], row[7] = CAPSULE, a, b, radius
+    return row
+
+
+def distance(A, B) -> float:
+    return gjk.shape_distance(A[None], 0, B[None], 0)
+
+
+# -- by hand ----------------------------------------------------------------------------------
+def test_a_sphere_beside_a_cylinders_side():
+    cylinder = gjk.cylinder_record(np.zeros(3), np.eye(3), 0.03, 0.05)
+    assert distance(cylinder, sphere_row((0.1, 0.0, 0.0), 0.02)) == pytest.approx(0.05, abs=1e-9)
+
+
+def test_a_sphere_beyond_a_cylinders_rim():
+    # Nearest point: the rim (0.03, 0, 0.05); the centre is 0.04 and 0.03 beyond it.
+    cylinder = gjk.cylinder_record(np.zeros(3), np.eye(3), 0.03, 0.05)
+    ball = sphere_row((0.07, 0.0, 0.08), 0.01)
+    assert distance(cylinder, ball) == pytest.approx(0.05 - 0.01, abs=1e-9)
+
+
+def test_a_capsule_across_a_rotated_box():
+    R = Rotation.from_euler("z", 45, degrees=True).as_matrix()
+    box = gjk.box_record(np.zeros(3), R, np.array([0.02, 0.02, 0.02]))
+    # The box's corner along +x sits at 0.02 * sqrt(2); the capsule's axis is x = 0.1.
+    rod = capsule_row((0.1, -0.5, 0.0), (0.1, 0.5, 0.0), 0.01)
+    assert distance(box, rod) == pytest.approx(0.1 - 0.02 * np.sqrt(2) - 0.01, abs=1e-9)
+
+
+def test_overlapping_cores_give_minus_the_radii():
+    box = gjk.box_record(np.zeros(3), np.eye(3), np.array([0.05, 0.05, 0.05]))
+    assert distance(box, sphere_row((0.01, 0.0, 0.0), 0.02)) == pytest.approx(-0.02)
+
+
+def test_two_parallel_cylinders_side_by_side():
+    a = gjk.cylinder_record(np.zeros(3), np.eye(3), 0.03, 0.05)
+    b = gjk.cylinder_record(np.array([0.1, 0.0, 0.01]), np.eye(3), 0.02, 0.05)
+    assert distance(a, b) == pytest.approx(0.05, abs=1e-9)
+
+
+# -- against coal -----------------------------------------------------------------------------
+def random_shape(kind: str, rng: np.random.Generator):
+    R = Rotation.random(random_state=int(rng.integers(1 << 30))).as_matrix()
+    c = rng.uniform(-0.1, 0.1, 3)
+    if kind == "sphere":
+        r = rng.uniform(0.005, 0.05)
+        return sphere_row(c, r), coal.Sphere(r), coal.Transform3s(np.eye(3), c)
+    if kind == "capsule":
+        r, h = rng.uniform(0.005, 0.03), rng.uniform(0.01, 0.2)
+        row = capsule_row(c - R[:, 2] * h / 2, c + R[:, 2] * h / 2, r)
+        return row, coal.Capsule(r, h), coal.Transform3s(R, c)
+    if kind == "box":
+        half = rng.uniform(0.005, 0.08, 3)
+        return gjk.box_record(c, R, half), coal.Box(*(2 * half)), coal.Transform3s(R, c)
+    r, h = rng.uniform(0.01, 0.05), rng.uniform(0.01, 0.1)
+    row = gjk.cylinder_record(c, R, r, h)
+    return row, coal.Cylinder(r, 2 * h), coal.Transform3s(R, c)
+
+
+def tight_coal_distance(a, Ta, b, Tb) -> float:
+    request = coal.DistanceRequest()
+    request.gjk_tolerance, request.gjk_max_iterations = 1e-12, 1000
+    return coal.distance(a, Ta, b, Tb, request, coal.DistanceResult())
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.sampled_from(KINDS), st.sampled_from(KINDS), st.integers(0, 2**31))
+def test_the_distance_is_a_lower_bound_within_a_nanometre_of_coals(kind_a, kind_b, seed):
+    rng = np.random.default_rng(seed)
+    (ra, ga, Ta), (rb, gb, Tb) = random_shape(kind_a, rng), random_shape(kind_b, rng)
+    ours, reference = distance(ra, rb), tight_coal_distance(ga, Ta, gb, Tb)
+    # Above the truth only by rounding (1e-10: coal's tight answer has its own); the fallback
+    # subtracts certify.ROUNDING_SLACK from every distance for that.
+    if reference > 0.0:
+        assert reference - 2e-9 <= ours <= reference + 1e-10
+    else:  # they overlap: ours says so too
+        assert ours <= 1e-10
