@@ -170,3 +170,35 @@ def test_a_curve_rejected_for_a_segment_alone_is_repaired():
     np.testing.assert_array_equal(out.shortcut_path, path)
     assert out.repairs > 0 and not out.fell_back
     assert w.is_path_valid(out.smoothed_path)
+
+
+def planar_timing():
+    from workbench.api import TimingOptions
+
+    return TimingOptions(velocity_limits=(1.0, 1.0))
+
+
+class CertifyingWorld(BatchWorld):
+    """A BatchWorld whose edges count as certified (as the kernel's), for `api.optimise`."""
+
+    certified = True
+    resolution_norm = "max"
+
+
+def test_a_path_on_certified_edges_is_not_checked_again_after_smoothing():
+    from workbench.api import optimise
+
+    world = CertifyingWorld(box_world())
+    out = optimise(AROUND, world, SmoothingOptions(shortcut_direct=True), planar_timing())
+    assert len(out.shortcut_path) == 2  # one segment, so no B-spline: densified only
+    assert world.path_calls == 0
+
+
+def test_a_b_spline_curve_is_certified_as_a_whole_path():
+    from workbench.api import optimise
+
+    world = CertifyingWorld(box_world())
+    optimise(AROUND, world, SmoothingOptions(shortcut_direct=False), planar_timing())
+    # The greedy keeps all four nodes: a curve, checked by the B-spline (samples as states),
+    # then certified as a whole path (its motions too).
+    assert world.path_calls >= 2
