@@ -31,6 +31,7 @@ from workbench.kernel.arm import (
     _within_limits,
     forward,
     placed_clearance,
+    segment_failing,
     state_clearance,
 )
 from workbench.kernel.geometry import point_distance
@@ -281,35 +282,17 @@ def _exact_at(n, i, q0, dq, robot, world, params, nodes, placed, ex_counts) -> N
 
 
 @numba.njit(cache=True)
-def _failing(a, b, length, unit_spheres, unit_exact, margins, nodes, out) -> int:
+def _failing(a, b, length, unit_spheres, unit_exact, margins, no_shift, nodes, out) -> int:
     """The entries (into out, their count returned) that do not certify the segment a -> b of
-    `length` in t. An entry's clearance at an end is its exact value where known (with the
-    widened bound unit_exact), else the spheres' (unit_spheres); an exempt end facing a
-    non-exempt one counts its clearance less the margin it was measured without. A clearance c
-    with bound u per unit t lasts c / u: the entry certifies when both ends are clear and
-    together last longer than the segment."""
+    `length` in t (`segment_failing`); an exempt end facing a non-exempt one counts its
+    clearances less the margins they were measured without."""
     _, clear, exact, exempt, _, _ = nodes
     mixed = exempt[a] != exempt[b]
-    n = 0
-    for i in range(clear.shape[1]):
-        known_a, known_b = not math.isnan(exact[a, i]), not math.isnan(exact[b, i])
-        ca = exact[a, i] if known_a else clear[a, i]
-        cb = exact[b, i] if known_b else clear[b, i]
-        if mixed and exempt[a]:
-            ca -= margins[i]
-        if mixed and exempt[b]:
-            cb -= margins[i]
-        ua = unit_exact[i] if known_a else unit_spheres[i]
-        ub = unit_exact[i] if known_b else unit_spheres[i]
-        if ca <= 0.0 or cb <= 0.0:
-            out[n] = i
-            n += 1
-            continue
-        lasts = (ca / ua if ua > 0.0 else BIG) + (cb / ub if ub > 0.0 else BIG)
-        if not lasts > length:
-            out[n] = i
-            n += 1
-    return n
+    return segment_failing(
+        clear[a], exact[a], clear[b], exact[b], unit_spheres, unit_exact,
+        margins if mixed and exempt[a] else no_shift,
+        margins if mixed and exempt[b] else no_shift, length, out,
+    )  # fmt: skip
 
 
 @numba.njit(cache=True)
@@ -331,6 +314,7 @@ def exact_edge(q0, q1, touched, robot, rho, world, params, ex_counts) -> bool:
     for j in range(6):
         span = max(span, abs(dq[j]))
     unit_spheres, unit_exact, margins = np.zeros(nc), np.zeros(nc), np.empty(nc)
+    no_shift = np.zeros(nc)
     for i in range(nc):
         for j in range(6):
             u = (rho_world[i, j] if i < L else rho_self[i - L, j]) * abs(dq[j])
@@ -358,12 +342,12 @@ def exact_edge(q0, q1, touched, robot, rho, world, params, ex_counts) -> bool:
         a, b = queue[head, 0], queue[head, 1]
         head += 1
         length = t_of[b] - t_of[a]
-        k = _failing(a, b, length, unit_spheres, unit_exact, margins, nodes, failing)
+        k = _failing(a, b, length, unit_spheres, unit_exact, margins, no_shift, nodes, failing)
         if k > 0:  # the true shapes may be farther than the spheres
             for f in range(k):
                 _exact_at(a, failing[f], q0, dq, robot, world, params, nodes, placed, ex_counts)
                 _exact_at(b, failing[f], q0, dq, robot, world, params, nodes, placed, ex_counts)
-            k = _failing(a, b, length, unit_spheres, unit_exact, margins, nodes, failing)
+            k = _failing(a, b, length, unit_spheres, unit_exact, margins, no_shift, nodes, failing)
         if k == 0:
             continue
         if length * span < params[5] or budget == 0:
