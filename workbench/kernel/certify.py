@@ -11,7 +11,7 @@ is the same algorithm step for step, so that the tests can hold one against the 
   motion bound widened by the part's largest sphere (its true shape lies inside its spheres).
 
 Part shapes: `parts` (L, RECORD) are CYLINDER or BOX rows in their joint's frame (centre and
-orientation there); `_place_parts` poses them in the world at a state. extra (L + P, 6): the
+orientation there); `place_parts` poses them in the world at a state. extra (L + P, 6): the
 widening of the motion bounds per joint. padding (L + P,): how much farther the true shapes
 may be than the spheres (a part's obstacles are searched that far beyond its clearance).
 ex_counts (2,): fallback states evaluated, exact distances computed (incremented).
