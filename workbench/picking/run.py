@@ -398,8 +398,9 @@ def _pick(
         )
         if final is None:
             return trial.failed(PickFailure.PLANNING_FAILED, execution=full, servo=result)
-        duration = (float(result.history.depth[-1]) - d_bar) / opt.approach_speed
-        times = full[-1, 0] + np.linspace(0.0, duration, len(final) + 1)[1:]
+        steps = _camera_step_times(robot, np.vstack([result.q, final]), opt.approach_speed)
+        duration = float(steps.sum())
+        times = full[-1, 0] + np.cumsum(steps)
         full = np.vstack([full, np.column_stack([times, final])])
         servo_time = result.time_s + duration
         if not trial.executes_freely(np.vstack([result.q, final])):
@@ -513,6 +514,15 @@ def cartesian_approach(
 SLIDE_TILTS = tuple(np.radians(a) for a in (10.0, 20.0, 30.0))
 SLIDE_AZIMUTHS = 8
 ORBIT_STEP_RAD = np.radians(3.0)
+# [decision] issue-13: on each line of approach the camera may also turn about its optical axis
+# (in place: the fruit stays centred, the TCP on that axis stays where it is) by these rolls
+# (rad), nearest first, before it slides. What brushes a neighbour in a dense cluster is
+# mostly a finger, 62 mm off the axis: a roll swings it round the fruit, into a gap, where a
+# tilt moves it by millimetres. A roll of 90 degrees and one of -90 end alike (the gripper is
+# symmetric) but sweep different sides.
+ROLLS_DEG = (0, 15, -15, 30, -30, 45, -45, 60, -60, 75, -75, 90, -90)
+SLIDE_ROLLS = tuple(np.radians(a) for a in ROLLS_DEG)
+ROLL_STEP_RAD = np.radians(3.0)
 # A joint moving more than this between two steps means IK changed branch.
 MAX_IK_STEP_RAD = 0.5
 
@@ -526,11 +536,14 @@ def free_slide(
     lines: tuple[np.ndarray, ...] = (),
 ) -> np.ndarray | None:
     """The joint path (k, 6) of the final slide from q_from to the picking pose, every segment
-    free by `is_motion_valid` (the known world): the straight slide if it is free, else an
-    orbit about the fruit (SLIDE_TILTS x SLIDE_AZIMUTHS, in IK steps of 3 degrees) followed by
-    the straight slide from there; None if no candidate is free (or IK fails). lines: camera
-    positions (3,) whose line to the fruit is tried first (the pick passes X_end's, whose
-    approach corridor was found free), the camera orbiting onto each at its own distance."""
+    free by `is_motion_valid` (the known world): the straight slide if it is free, else a turn
+    and the straight slide from there. Turns, in this order: on the current line of approach,
+    a roll about the optical axis (SLIDE_ROLLS, nearest first, in IK steps of 3 degrees); then
+    an orbit about the fruit (SLIDE_TILTS x SLIDE_AZIMUTHS, in IK steps of 3 degrees), each
+    followed by the same rolls. None if no candidate is free (or IK fails). lines: camera
+    positions (3,) whose line to the fruit is tried first after the current one (the pick
+    passes X_end's, whose approach corridor was found free), the camera orbiting onto each at
+    its own distance."""
     q_from = np.asarray(q_from, dtype=float)
     oMcam = robot.frame_pose(q_from, CAMERA)
     axis = fruit_center - oMcam[:3, 3]
@@ -552,21 +565,46 @@ def free_slide(
         for tilt in SLIDE_TILTS
         for phi in 2 * np.pi * np.arange(SLIDE_AZIMUTHS) / SLIDE_AZIMUTHS
     ]
+
+    def free(chain: np.ndarray) -> bool:
+        if np.abs(np.diff(chain, axis=0)).max() > MAX_IK_STEP_RAD:
+            return False  # IK jumped to another branch: not a slide
+        return all(is_motion_valid(a, b) for a, b in zip(chain[:-1], chain[1:], strict=True))
+
     for tilt, towards in candidates:
         orbit = _orbit(robot, q_from, oMcam[:3, :3], fruit_center, distance, axis, towards, tilt)
-        if orbit is None:
+        if orbit is None or (len(orbit) and not free(np.vstack([q_from, orbit]))):
             continue
         q_there = orbit[-1] if len(orbit) else q_from
-        slide = cartesian_approach(robot, q_there, fruit_center, d_bar)
-        if slide is None:
-            continue
-        path = np.vstack([orbit, slide]) if len(orbit) else slide
-        chain = np.vstack([q_from, path])
-        if np.abs(np.diff(chain, axis=0)).max() > MAX_IK_STEP_RAD:
-            continue  # IK jumped to another branch: not a slide
-        if all(is_motion_valid(a, b) for a, b in zip(chain[:-1], chain[1:], strict=True)):
-            return path
+        for roll in SLIDE_ROLLS:
+            turn = _roll(robot, q_there, roll)
+            if turn is None:
+                continue
+            q_turned = turn[-1] if len(turn) else q_there
+            slide = cartesian_approach(robot, q_turned, fruit_center, d_bar)
+            if slide is None:
+                continue
+            if free(np.vstack([q_there, turn, slide])):
+                return np.vstack([orbit, turn, slide])
     return None
+
+
+def _roll(robot: UR3, q_from: np.ndarray, roll: float) -> np.ndarray | None:
+    """Joint configurations (k, 6) turning the camera about its own optical axis by `roll`
+    (rad), its position held; k = 0 for no roll; None if IK fails."""
+    oMcam = robot.frame_pose(q_from, CAMERA)
+    n = int(np.ceil(abs(roll) / ROLL_STEP_RAD))
+    rows, q = [], q_from
+    for k in range(1, n + 1):
+        c, s = np.cos(roll * k / n), np.sin(roll * k / n)
+        pose = oMcam.copy()
+        pose[:3, :3] = oMcam[:3, :3] @ np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        solutions = robot.ik_within_limits(pose, q_ref=q, frame=CAMERA)
+        if len(solutions) == 0:
+            return None
+        q = solutions[0]
+        rows.append(q)
+    return np.array(rows) if rows else np.zeros((0, len(q_from)))
 
 
 def _orbit(
@@ -596,6 +634,23 @@ def _orbit(
         q = solutions[0]
         rows.append(q)
     return np.array(rows) if rows else np.zeros((0, len(q_from)))
+
+
+# The camera's turns before the final slide (orbit, roll) are timed at this angular speed.
+TURN_SPEED_RAD_S = 1.0
+
+
+def _camera_step_times(robot: UR3, chain: np.ndarray, speed: float) -> np.ndarray:
+    """The time (s) of each step of a joint path (k, 6), k - 1 values: the camera's travel at
+    `speed` (m/s) or its turn at TURN_SPEED_RAD_S, whichever takes longer."""
+    poses = [robot.frame_pose(q, CAMERA) for q in chain]
+    steps = []
+    for a, b in zip(poses[:-1], poses[1:], strict=True):
+        travel = float(np.linalg.norm(b[:3, 3] - a[:3, 3]))
+        cos_turn = (np.trace(a[:3, :3].T @ b[:3, :3]) - 1.0) / 2.0
+        turn = float(np.arccos(np.clip(cos_turn, -1.0, 1.0)))
+        steps.append(max(travel / speed, turn / TURN_SPEED_RAD_S))
+    return np.array(steps)
 
 
 def _timed(qs: np.ndarray, ts: np.ndarray, t0: float) -> np.ndarray:
