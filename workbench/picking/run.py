@@ -62,6 +62,11 @@ class PickFailure(enum.Enum):
     MISSED_FRUIT = "missed_fruit"
     FRUIT_LOST = "fruit_lost_from_view"
     SERVO_TIMEOUT = "servo_timeout"
+    # [decision] issue-13: the approach after the servo (the final slide, with its turns)
+    # found no motion free in the known scene, so it was not committed: the pick stopped
+    # without contact. Added in round 3 (the interface adds values, never renames them);
+    # before, this case was reported as planning_failed.
+    APPROACH_BLOCKED = "approach_blocked"
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -397,7 +402,7 @@ def _pick(
             lines=(x_end_camera,),
         )
         if final is None:
-            return trial.failed(PickFailure.PLANNING_FAILED, execution=full, servo=result)
+            return trial.failed(PickFailure.APPROACH_BLOCKED, execution=full, servo=result)
         steps = _camera_step_times(robot, np.vstack([result.q, final]), opt.approach_speed)
         duration = float(steps.sum())
         times = full[-1, 0] + np.cumsum(steps)
