@@ -101,6 +101,21 @@ def test_collision_is_its_own_status(robot):
     assert robot.frame_pose(res.q, CAMERA)[2, 3] <= z0 - 0.05
 
 
+def test_a_refused_step_is_not_taken_and_stops_the_loop_as_blocked(robot):
+    scene = scene_at(robot, (0.0, 0.0, 0.32))
+    z0 = robot.frame_pose(Q0, CAMERA)[2, 3]
+
+    # the same wall as a guard: the step that would reach it is refused, not taken
+    def guard(q):
+        return robot.frame_pose(q, CAMERA)[2, 3] > z0 - 0.05
+
+    res = servo(robot, scene, Q0, guard=guard)
+    assert res.status is ServoStatus.BLOCKED
+    assert robot.frame_pose(res.q, CAMERA)[2, 3] > z0 - 0.05
+    np.testing.assert_array_equal(res.q, res.history.q[-1])
+    assert res.time_s == pytest.approx(res.history.t[-1])
+
+
 def test_fruit_out_of_view_is_lost(robot):
     scene = scene_at(robot, (0.0, 0.0, -0.3))  # behind the camera
     res = servo(robot, scene, Q0, LoopOptions(max_lost_frames=2))

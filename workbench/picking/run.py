@@ -358,6 +358,11 @@ def _pick(
             controller=replace(opt.servo.controller, d_bar=d_servo),
             fruit_radius_m=opt.servo.fruit_radius_m or scene.target.radius,
         )
+        # [decision] issue-13: the servo's steps are guarded by the known scene (without the
+        # target, at the planner's margin, as the planned path was): in a dense cluster the
+        # servo's unplanned path can pass nearer a neighbour than the joint error allows. A
+        # step the guard refuses is not taken; the servo stops there (BLOCKED) and the final
+        # slide, checked as below, starts from where it stopped.
         phase("servo")
         result = servo(
             arm,
@@ -365,6 +370,7 @@ def _pick(
             q_end,
             loop,
             is_valid=lambda q: judge.is_state_valid(arm.true_q(q)),
+            guard=corridor.is_state_valid,
             rng=noise_rng,
             progress=None if progress is None else phase.servo_frame,
         )
@@ -375,7 +381,12 @@ def _pick(
             ServoStatus.COLLISION: PickFailure.COLLISION,
             ServoStatus.FRUIT_LOST: PickFailure.FRUIT_LOST,
         }
-        if result.status is not ServoStatus.CONVERGED:
+        believed_center = _seen_center(robot, scene.intrinsics, result.history)
+        if result.status is ServoStatus.BLOCKED and believed_center is None:
+            return trial.failed(
+                PickFailure.FRUIT_LOST, execution=full, servo=result, servo_time=result.time_s
+            )
+        if result.status not in (ServoStatus.CONVERGED, ServoStatus.BLOCKED):
             return trial.failed(
                 status_failure[result.status],
                 collided=result.status is ServoStatus.COLLISION,
@@ -384,10 +395,8 @@ def _pick(
                 servo_time=result.time_s,
             )
         phase("approach")
-        oMcam = robot.frame_pose(result.q, CAMERA)  # believed; the fruit is on its axis
-        believed_center = oMcam[:3, 3] + float(result.history.depth[-1]) * oMcam[:3, 2]
         # [decision] issue-13: in a dense cluster the straight slide from where the servo
-        # converged can brush a neighbour. It is checked against the known scene (the
+        # converged (or stopped) can brush a neighbour. It is checked against the known scene (the
         # scene's obstacles without the target, at `slide_margin`)
         # before it is committed; if blocked, the camera first orbits the fruit (kept centred) to
         # another line of approach with a free slide; if none is found, the pick fails
@@ -656,6 +665,19 @@ def _camera_step_times(robot: UR3, chain: np.ndarray, speed: float) -> np.ndarra
         turn = float(np.arccos(np.clip(cos_turn, -1.0, 1.0)))
         steps.append(max(travel / speed, turn / TURN_SPEED_RAD_S))
     return np.array(steps)
+
+
+def _seen_center(robot: UR3, camera, history) -> np.ndarray | None:
+    """The fruit centre (3,) in the world where the servo last detected it: its image point
+    at its depth, placed with the believed camera pose of that frame; None if never seen."""
+    found = np.flatnonzero(np.isfinite(history.depth))
+    if len(found) == 0:
+        return None
+    k = found[-1]
+    (u, v), z = history.uv[k], float(history.depth[k])
+    point = z * np.array([(u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, 1.0])
+    oMcam = robot.frame_pose(history.q[k], CAMERA)
+    return oMcam[:3, :3] @ point + oMcam[:3, 3]
 
 
 def _timed(qs: np.ndarray, ts: np.ndarray, t0: float) -> np.ndarray:

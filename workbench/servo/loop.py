@@ -38,6 +38,7 @@ class ServoStatus(enum.Enum):
     TIMEOUT = "servo_timeout"
     COLLISION = "collision"
     FRUIT_LOST = "fruit_lost_from_view"
+    BLOCKED = "blocked"  # the guard refused the next step; the arm stays where it is
 
 
 class DepthSource(enum.Enum):
@@ -177,11 +178,16 @@ def servo(
     options: LoopOptions | None = None,
     *,
     is_valid: Callable[[np.ndarray], bool] | None = None,
+    guard: Callable[[np.ndarray], bool] | None = None,
     camera: RGBDCamera | None = None,
     rng: np.random.Generator | None = None,
     progress: ProgressCallback | None = None,
 ) -> ServoResult:
     """Servo from q0 (6,) until a stop condition; `rng` draws the depth noise (None: none).
+
+    `is_valid(q)` judges each state the arm reaches (False: it collided there, COLLISION).
+    `guard(q)` is asked before each step about the state it would reach (False: the step is
+    not taken and the loop stops with BLOCKED, the arm at the last frame's q).
 
     `progress` (workbench.progress) hears of every frame: phase "servo", the fraction done
     (`servo_fraction`), the wall-clock seconds left at the pace so far, and the frame
@@ -295,9 +301,13 @@ def servo(
         if k == n_max:
             status = ServoStatus.TIMEOUT
             break
-        q = q + qdot * dt
+        q_next = q + qdot * dt
         if lower is not None and upper is not None:
-            q = np.clip(q, lower, upper)
+            q_next = np.clip(q_next, lower, upper)
+        if guard is not None and not guard(q_next):
+            status = ServoStatus.BLOCKED
+            break
+        q = q_next
         if is_valid is not None and not is_valid(q):
             status = ServoStatus.COLLISION
             break
