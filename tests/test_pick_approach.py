@@ -1,9 +1,10 @@
-"""The approach of a vs-irrt pick after the plan (issue-13, dense clusters): how it stops when
-the known scene leaves it no free motion, and the turns it may make before the final slide."""
+"""The approach of a pick in a dense cluster (issue-13): how the vs-irrt servo and slide stop
+when the known scene leaves them no free motion, and the X_end the planner falls back on."""
 
 from __future__ import annotations
 
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -11,7 +12,7 @@ import pytest
 import workbench.picking.run as run
 from workbench.picking import NO_ERRORS, PickFailure, PickOptions, pick
 from workbench.robot.ur3 import TCP
-from workbench.scene import load_scene
+from workbench.scene import load_scene, random_scene
 from workbench.servo.loop import ServoStatus
 
 DEMO = Path(__file__).resolve().parents[1] / "scenes" / "demo.json"
@@ -53,3 +54,40 @@ def test_a_servo_the_guard_stops_hands_over_to_the_slide_from_where_it_stopped(d
     robot = run.make_robot(demo)
     tcp = robot.frame_pose(out.trajectory[-1, 1:], TCP)[:3, 3]
     assert np.linalg.norm(tcp - np.asarray(demo.target.center)) < 0.002
+
+
+def _candidate(name: str, success: bool = True) -> SimpleNamespace:
+    return SimpleNamespace(name=name, success=success)
+
+
+def test_the_last_resort_replaces_only_the_last_candidate_and_is_made_once():
+    shell = [_candidate("shell 0"), _candidate("shell 1"), _candidate("shell 2")]
+    made = []
+
+    def line_of_sight():
+        made.append(1)
+        return _candidate("line of sight")
+
+    candidates = run._LastResort(shell, 2, line_of_sight)
+    assert [candidates[k].name for k in (0, 1, 2, 2)] == [
+        "shell 0",
+        "shell 1",
+        "line of sight",
+        "line of sight",
+    ]
+    assert len(made) == 1
+
+
+def test_a_failed_last_resort_leaves_the_sequence_its_own_candidate():
+    shell = [_candidate("shell 0"), _candidate("shell 1")]
+    candidates = run._LastResort(shell, 1, lambda: _candidate("line of sight", success=False))
+    assert candidates[1].name == "shell 1"
+
+
+def test_dense_seed_11_plans_to_the_line_of_sight_after_the_shell_x_end_exhausts_its_share():
+    # Before: the shell's X_end used a third of the budget without reaching it, the shell gave
+    # no other X_end, and the rest of the budget went unused (planning_failed). Now the
+    # line-of-sight X_end gets the rest: two tries, the second planned.
+    out = pick(random_scene(11, family="dense"), method="vs-irrt", seed=11)
+    assert out.plan is not None and out.plan.success
+    assert out.plan.stats["endpoint_tries"] == 2

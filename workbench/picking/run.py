@@ -24,7 +24,9 @@ import numpy as np
 from workbench import planners
 from workbench.api import PlanResult, Problem, make_robot, solve, split_params
 from workbench.endpoint import (
+    Endpoint,
     EndpointOptions,
+    EndpointSequence,
     aim,
     endpoint_sequence,
     line_of_sight_endpoint,
@@ -299,8 +301,9 @@ def _pick(
             endpoint_options,
             accept=approachable_in(slide_world),
         )
-    if not endpoints[0].success:
-        # Then along the line the fruit was seen along from the start (line_of_sight_endpoint),
+
+    def line_of_sight() -> Endpoint:
+        # Along the line the fruit was seen along from the start (line_of_sight_endpoint),
         # its corridor only required to be free of contact: the start's centre estimate is off
         # by 3-10 mm in a dense cluster, enough to close a corridor with clearance that is
         # open. The servo refines the estimate and the final slide is checked against it, at
@@ -310,7 +313,7 @@ def _pick(
         )
         if opt.world == "perceived":
             touch_world = touch_world.with_octree(seen.points_world[keep], voxel=opt.voxel)
-        first = line_of_sight_endpoint(
+        return line_of_sight_endpoint(
             estimated,
             robot,
             world.is_state_valid,
@@ -321,8 +324,19 @@ def _pick(
             pick_distance=d_bar,
             pick_valid=touch_world.is_state_valid,
         )
+
+    tries = endpoint_kw.get("endpoint_tries", opt.endpoint_tries)
+    if not endpoints[0].success:
+        first = line_of_sight()
         if first.success:
             endpoints = endpoints.with_first(first)
+    elif tries > 1:
+        # [decision] issue-13: the shell gave the first X_end; the last candidate is the
+        # line-of-sight one, which the planner gets if the shell's tries exhaust their shares
+        # (in a dense cluster a shell X_end can sit in a pocket the planner cannot reach, and
+        # the shell, which needed many positions for one, seldom gives another: the shares of
+        # candidates it cannot give go to the last).
+        endpoints = _LastResort(endpoints, tries - 1, line_of_sight)
     problem = Problem(
         scene=estimated,
         world=world,
@@ -332,7 +346,7 @@ def _pick(
         endpoint=endpoints[0],
         endpoint_time_s=time.perf_counter() - t0,
         endpoints=endpoints,
-        endpoint_tries=endpoint_kw.get("endpoint_tries", opt.endpoint_tries),
+        endpoint_tries=tries,
     )
     plan = solve(
         problem, planner, planner_options, smoothing, rng, timing=timing, seed=seed, params=params
@@ -445,6 +459,24 @@ def _pick(
             PickFailure.COLLISION, collided=True, execution=full, servo_time=duration
         )
     return trial.judged(approach[-1], full, servo_time=duration)
+
+
+class _LastResort:
+    """X_end candidates: those of `sequence`, but candidate `last` is `make()` (computed on
+    first use), or the sequence's own if that one fails."""
+
+    def __init__(self, sequence: EndpointSequence, last: int, make) -> None:
+        self._sequence = sequence
+        self._last = last
+        self._make = make
+        self._made: Endpoint | None = None
+
+    def __getitem__(self, k: int) -> Endpoint:
+        if k != self._last:
+            return self._sequence[k]
+        if self._made is None:
+            self._made = self._make()
+        return self._made if self._made.success else self._sequence[k]
 
 
 # The share of a pick's wall time each phase starts at (servo frames fill 0.25-0.95): rough
