@@ -1,6 +1,6 @@
 """The final slide of a vs-irrt pick is checked against the known scene (issue-13, dense
-clusters): a slide that would brush an obstacle is replaced by a turn about the optical axis
-and a free slide, or refused."""
+clusters): a slide that would brush an obstacle is replaced by a turn (a roll about the optical
+axis, an orbit about the fruit, or both) and a free slide, or refused."""
 
 from __future__ import annotations
 
@@ -66,6 +66,30 @@ def test_free_slide_keeps_the_straight_slide_when_it_is_free(setup):
     empty = ArmWorld(robot.copy(), [], margin=MARGIN)
     path = free_slide(robot, q0, centre, d_bar, empty.is_motion_valid)
     np.testing.assert_allclose(path, straight)
+
+
+def test_free_slide_rolls_the_camera_about_its_axis_when_a_finger_is_blocked(setup):
+    # A 3 mm ball inside a finger (62 mm off the axis, 26 mm from its tip) where the straight
+    # slide ends, 35 mm beyond the tip at the start (the slide is 61 mm): turning about the
+    # optical axis swings the finger away from it, the camera staying where it is.
+    robot, q0, centre, d_bar, straight, _ = setup
+    finger = robot.frame_pose(straight[-1], "gripper_link") @ np.array([0.062, 0.0, 0.09, 1.0])
+    ball = sphere_obstacle("ball", Sphere(center=tuple(finger[:3]), radius=0.003))
+    world = ArmWorld(robot.copy(), [ball], margin=MARGIN)
+    assert world.is_state_valid(q0)
+    chain = np.vstack([q0, straight])
+    assert not all(world.is_motion_valid(a, b) for a, b in zip(chain[:-1], chain[1:], strict=True))
+    path = free_slide(robot, q0, centre, d_bar, world.is_motion_valid)
+    assert path is not None
+    chain = np.vstack([q0, path])
+    assert all(world.is_motion_valid(a, b) for a, b in zip(chain[:-1], chain[1:], strict=True))
+    start = robot.frame_pose(q0, CAMERA)
+    turned = [robot.frame_pose(q, CAMERA) for q in path[: len(path) - len(straight)]]
+    assert len(turned) >= 5  # at least 15 degrees in 3-degree steps
+    for pose in turned:  # a pure roll: the camera's position and optical axis are kept
+        np.testing.assert_allclose(pose[:3, 3], start[:3, 3], atol=1e-6)
+        np.testing.assert_allclose(pose[:3, 2], start[:3, 2], atol=1e-6)
+    assert np.linalg.norm(robot.frame_pose(path[-1], TCP)[:3, 3] - centre) < 1e-4
 
 
 def test_free_slide_refuses_when_every_line_of_approach_is_blocked(setup):
