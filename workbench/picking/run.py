@@ -24,7 +24,9 @@ import numpy as np
 from workbench import planners
 from workbench.api import PlanResult, Problem, make_robot, solve, split_params
 from workbench.endpoint import (
+    Endpoint,
     EndpointOptions,
+    EndpointSequence,
     aim,
     endpoint_sequence,
     line_of_sight_endpoint,
@@ -62,6 +64,11 @@ class PickFailure(enum.Enum):
     MISSED_FRUIT = "missed_fruit"
     FRUIT_LOST = "fruit_lost_from_view"
     SERVO_TIMEOUT = "servo_timeout"
+    # [decision] issue-13: the approach after the servo (the final slide, with its turns)
+    # found no motion free in the known scene, so it was not committed: the pick stopped
+    # without contact. Added in round 3 (the interface adds values, never renames them);
+    # before, this case was reported as planning_failed.
+    APPROACH_BLOCKED = "approach_blocked"
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -294,8 +301,9 @@ def _pick(
             endpoint_options,
             accept=approachable_in(slide_world),
         )
-    if not endpoints[0].success:
-        # Then along the line the fruit was seen along from the start (line_of_sight_endpoint),
+
+    def line_of_sight() -> Endpoint:
+        # Along the line the fruit was seen along from the start (line_of_sight_endpoint),
         # its corridor only required to be free of contact: the start's centre estimate is off
         # by 3-10 mm in a dense cluster, enough to close a corridor with clearance that is
         # open. The servo refines the estimate and the final slide is checked against it, at
@@ -305,7 +313,7 @@ def _pick(
         )
         if opt.world == "perceived":
             touch_world = touch_world.with_octree(seen.points_world[keep], voxel=opt.voxel)
-        first = line_of_sight_endpoint(
+        return line_of_sight_endpoint(
             estimated,
             robot,
             world.is_state_valid,
@@ -316,8 +324,19 @@ def _pick(
             pick_distance=d_bar,
             pick_valid=touch_world.is_state_valid,
         )
+
+    tries = endpoint_kw.get("endpoint_tries", opt.endpoint_tries)
+    if not endpoints[0].success:
+        first = line_of_sight()
         if first.success:
             endpoints = endpoints.with_first(first)
+    elif tries > 1:
+        # [decision] issue-13: the shell gave the first X_end; the last candidate is the
+        # line-of-sight one, which the planner gets if the shell's tries exhaust their shares
+        # (in a dense cluster a shell X_end can sit in a pocket the planner cannot reach, and
+        # the shell, which needed many positions for one, seldom gives another: the shares of
+        # candidates it cannot give go to the last).
+        endpoints = _LastResort(endpoints, tries - 1, line_of_sight)
     problem = Problem(
         scene=estimated,
         world=world,
@@ -327,7 +346,7 @@ def _pick(
         endpoint=endpoints[0],
         endpoint_time_s=time.perf_counter() - t0,
         endpoints=endpoints,
-        endpoint_tries=endpoint_kw.get("endpoint_tries", opt.endpoint_tries),
+        endpoint_tries=tries,
     )
     plan = solve(
         problem, planner, planner_options, smoothing, rng, timing=timing, seed=seed, params=params
@@ -353,6 +372,11 @@ def _pick(
             controller=replace(opt.servo.controller, d_bar=d_servo),
             fruit_radius_m=opt.servo.fruit_radius_m or scene.target.radius,
         )
+        # [decision] issue-13: the servo's steps are guarded by the known scene (without the
+        # target, at the planner's margin, as the planned path was): in a dense cluster the
+        # servo's unplanned path can pass nearer a neighbour than the joint error allows. A
+        # step the guard refuses is not taken; the servo stops there (BLOCKED) and the final
+        # slide, checked as below, starts from where it stopped.
         phase("servo")
         result = servo(
             arm,
@@ -360,6 +384,7 @@ def _pick(
             q_end,
             loop,
             is_valid=lambda q: judge.is_state_valid(arm.true_q(q)),
+            guard=corridor.is_state_valid,
             rng=noise_rng,
             progress=None if progress is None else phase.servo_frame,
         )
@@ -370,7 +395,12 @@ def _pick(
             ServoStatus.COLLISION: PickFailure.COLLISION,
             ServoStatus.FRUIT_LOST: PickFailure.FRUIT_LOST,
         }
-        if result.status is not ServoStatus.CONVERGED:
+        believed_center = _seen_center(robot, scene.intrinsics, result.history)
+        if result.status is ServoStatus.BLOCKED and believed_center is None:
+            return trial.failed(
+                PickFailure.FRUIT_LOST, execution=full, servo=result, servo_time=result.time_s
+            )
+        if result.status not in (ServoStatus.CONVERGED, ServoStatus.BLOCKED):
             return trial.failed(
                 status_failure[result.status],
                 collided=result.status is ServoStatus.COLLISION,
@@ -379,10 +409,8 @@ def _pick(
                 servo_time=result.time_s,
             )
         phase("approach")
-        oMcam = robot.frame_pose(result.q, CAMERA)  # believed; the fruit is on its axis
-        believed_center = oMcam[:3, 3] + float(result.history.depth[-1]) * oMcam[:3, 2]
         # [decision] issue-13: in a dense cluster the straight slide from where the servo
-        # converged can brush a neighbour. It is checked against the known scene (the
+        # converged (or stopped) can brush a neighbour. It is checked against the known scene (the
         # scene's obstacles without the target, at `slide_margin`)
         # before it is committed; if blocked, the camera first orbits the fruit (kept centred) to
         # another line of approach with a free slide; if none is found, the pick fails
@@ -397,9 +425,10 @@ def _pick(
             lines=(x_end_camera,),
         )
         if final is None:
-            return trial.failed(PickFailure.PLANNING_FAILED, execution=full, servo=result)
-        duration = (float(result.history.depth[-1]) - d_bar) / opt.approach_speed
-        times = full[-1, 0] + np.linspace(0.0, duration, len(final) + 1)[1:]
+            return trial.failed(PickFailure.APPROACH_BLOCKED, execution=full, servo=result)
+        steps = _camera_step_times(robot, np.vstack([result.q, final]), opt.approach_speed)
+        duration = float(steps.sum())
+        times = full[-1, 0] + np.cumsum(steps)
         full = np.vstack([full, np.column_stack([times, final])])
         servo_time = result.time_s + duration
         if not trial.executes_freely(np.vstack([result.q, final])):
@@ -430,6 +459,24 @@ def _pick(
             PickFailure.COLLISION, collided=True, execution=full, servo_time=duration
         )
     return trial.judged(approach[-1], full, servo_time=duration)
+
+
+class _LastResort:
+    """X_end candidates: those of `sequence`, but candidate `last` is `make()` (computed on
+    first use), or the sequence's own if that one fails."""
+
+    def __init__(self, sequence: EndpointSequence, last: int, make) -> None:
+        self._sequence = sequence
+        self._last = last
+        self._make = make
+        self._made: Endpoint | None = None
+
+    def __getitem__(self, k: int) -> Endpoint:
+        if k != self._last:
+            return self._sequence[k]
+        if self._made is None:
+            self._made = self._make()
+        return self._made if self._made.success else self._sequence[k]
 
 
 # The share of a pick's wall time each phase starts at (servo frames fill 0.25-0.95): rough
@@ -513,6 +560,15 @@ def cartesian_approach(
 SLIDE_TILTS = tuple(np.radians(a) for a in (10.0, 20.0, 30.0))
 SLIDE_AZIMUTHS = 8
 ORBIT_STEP_RAD = np.radians(3.0)
+# [decision] issue-13: on each line of approach the camera may also turn about its optical axis
+# (in place: the fruit stays centred, the TCP on that axis stays where it is) by these rolls
+# (rad), nearest first, before it slides. What brushes a neighbour in a dense cluster is
+# mostly a finger, 62 mm off the axis: a roll swings it round the fruit, into a gap, where a
+# tilt moves it by millimetres. A roll of 90 degrees and one of -90 end alike (the gripper is
+# symmetric) but sweep different sides.
+ROLLS_DEG = (0, 15, -15, 30, -30, 45, -45, 60, -60, 75, -75, 90, -90)
+SLIDE_ROLLS = tuple(np.radians(a) for a in ROLLS_DEG)
+ROLL_STEP_RAD = np.radians(3.0)
 # A joint moving more than this between two steps means IK changed branch.
 MAX_IK_STEP_RAD = 0.5
 
@@ -526,11 +582,14 @@ def free_slide(
     lines: tuple[np.ndarray, ...] = (),
 ) -> np.ndarray | None:
     """The joint path (k, 6) of the final slide from q_from to the picking pose, every segment
-    free by `is_motion_valid` (the known world): the straight slide if it is free, else an
-    orbit about the fruit (SLIDE_TILTS x SLIDE_AZIMUTHS, in IK steps of 3 degrees) followed by
-    the straight slide from there; None if no candidate is free (or IK fails). lines: camera
-    positions (3,) whose line to the fruit is tried first (the pick passes X_end's, whose
-    approach corridor was found free), the camera orbiting onto each at its own distance."""
+    free by `is_motion_valid` (the known world): the straight slide if it is free, else a turn
+    and the straight slide from there. Turns, in this order: on the current line of approach,
+    a roll about the optical axis (SLIDE_ROLLS, nearest first, in IK steps of 3 degrees); then
+    an orbit about the fruit (SLIDE_TILTS x SLIDE_AZIMUTHS, in IK steps of 3 degrees), each
+    followed by the same rolls. None if no candidate is free (or IK fails). lines: camera
+    positions (3,) whose line to the fruit is tried first after the current one (the pick
+    passes X_end's, whose approach corridor was found free), the camera orbiting onto each at
+    its own distance."""
     q_from = np.asarray(q_from, dtype=float)
     oMcam = robot.frame_pose(q_from, CAMERA)
     axis = fruit_center - oMcam[:3, 3]
@@ -552,21 +611,46 @@ def free_slide(
         for tilt in SLIDE_TILTS
         for phi in 2 * np.pi * np.arange(SLIDE_AZIMUTHS) / SLIDE_AZIMUTHS
     ]
+
+    def free(chain: np.ndarray) -> bool:
+        if np.abs(np.diff(chain, axis=0)).max() > MAX_IK_STEP_RAD:
+            return False  # IK jumped to another branch: not a slide
+        return all(is_motion_valid(a, b) for a, b in zip(chain[:-1], chain[1:], strict=True))
+
     for tilt, towards in candidates:
         orbit = _orbit(robot, q_from, oMcam[:3, :3], fruit_center, distance, axis, towards, tilt)
-        if orbit is None:
+        if orbit is None or (len(orbit) and not free(np.vstack([q_from, orbit]))):
             continue
         q_there = orbit[-1] if len(orbit) else q_from
-        slide = cartesian_approach(robot, q_there, fruit_center, d_bar)
-        if slide is None:
-            continue
-        path = np.vstack([orbit, slide]) if len(orbit) else slide
-        chain = np.vstack([q_from, path])
-        if np.abs(np.diff(chain, axis=0)).max() > MAX_IK_STEP_RAD:
-            continue  # IK jumped to another branch: not a slide
-        if all(is_motion_valid(a, b) for a, b in zip(chain[:-1], chain[1:], strict=True)):
-            return path
+        for roll in SLIDE_ROLLS:
+            turn = _roll(robot, q_there, roll)
+            if turn is None:
+                continue
+            q_turned = turn[-1] if len(turn) else q_there
+            slide = cartesian_approach(robot, q_turned, fruit_center, d_bar)
+            if slide is None:
+                continue
+            if free(np.vstack([q_there, turn, slide])):
+                return np.vstack([orbit, turn, slide])
     return None
+
+
+def _roll(robot: UR3, q_from: np.ndarray, roll: float) -> np.ndarray | None:
+    """Joint configurations (k, 6) turning the camera about its own optical axis by `roll`
+    (rad), its position held; k = 0 for no roll; None if IK fails."""
+    oMcam = robot.frame_pose(q_from, CAMERA)
+    n = int(np.ceil(abs(roll) / ROLL_STEP_RAD))
+    rows, q = [], q_from
+    for k in range(1, n + 1):
+        c, s = np.cos(roll * k / n), np.sin(roll * k / n)
+        pose = oMcam.copy()
+        pose[:3, :3] = oMcam[:3, :3] @ np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        solutions = robot.ik_within_limits(pose, q_ref=q, frame=CAMERA)
+        if len(solutions) == 0:
+            return None
+        q = solutions[0]
+        rows.append(q)
+    return np.array(rows) if rows else np.zeros((0, len(q_from)))
 
 
 def _orbit(
@@ -596,6 +680,36 @@ def _orbit(
         q = solutions[0]
         rows.append(q)
     return np.array(rows) if rows else np.zeros((0, len(q_from)))
+
+
+# The camera's turns before the final slide (orbit, roll) are timed at this angular speed.
+TURN_SPEED_RAD_S = 1.0
+
+
+def _camera_step_times(robot: UR3, chain: np.ndarray, speed: float) -> np.ndarray:
+    """The time (s) of each step of a joint path (k, 6), k - 1 values: the camera's travel at
+    `speed` (m/s) or its turn at TURN_SPEED_RAD_S, whichever takes longer."""
+    poses = [robot.frame_pose(q, CAMERA) for q in chain]
+    steps = []
+    for a, b in zip(poses[:-1], poses[1:], strict=True):
+        travel = float(np.linalg.norm(b[:3, 3] - a[:3, 3]))
+        cos_turn = (np.trace(a[:3, :3].T @ b[:3, :3]) - 1.0) / 2.0
+        turn = float(np.arccos(np.clip(cos_turn, -1.0, 1.0)))
+        steps.append(max(travel / speed, turn / TURN_SPEED_RAD_S))
+    return np.array(steps)
+
+
+def _seen_center(robot: UR3, camera, history) -> np.ndarray | None:
+    """The fruit centre (3,) in the world where the servo last detected it: its image point
+    at its depth, placed with the believed camera pose of that frame; None if never seen."""
+    found = np.flatnonzero(np.isfinite(history.depth))
+    if len(found) == 0:
+        return None
+    k = found[-1]
+    (u, v), z = history.uv[k], float(history.depth[k])
+    point = z * np.array([(u - camera.cx) / camera.fx, (v - camera.cy) / camera.fy, 1.0])
+    oMcam = robot.frame_pose(history.q[k], CAMERA)
+    return oMcam[:3, :3] @ point + oMcam[:3, 3]
 
 
 def _timed(qs: np.ndarray, ts: np.ndarray, t0: float) -> np.ndarray:
