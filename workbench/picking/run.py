@@ -66,7 +66,7 @@ class PickFailure(enum.Enum):
     SERVO_TIMEOUT = "servo_timeout"
     # [decision] issue-13: the approach after the servo (the final slide, with its turns)
     # found no motion free in the known scene, so it was not committed: the pick stopped
-    # without contact. Added in round 3 (the interface adds values, never renames them);
+    # without contact. Added in round 4 (the interface adds values, never renames them);
     # before, this case was reported as planning_failed.
     APPROACH_BLOCKED = "approach_blocked"
 
