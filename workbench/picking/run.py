@@ -541,17 +541,13 @@ def cartesian_approach(
     goal = fruit_center - d_bar * axis
     n = max(1, int(np.ceil(np.linalg.norm(goal - start) / APPROACH_STEP_M)))
     rotation = aim(oMcam[:3, :3], axis)
-    rows, q = [], np.asarray(q_from, dtype=float)
+    poses = []
     for k in range(1, n + 1):
         pose = np.eye(4)
         pose[:3, :3] = rotation
         pose[:3, 3] = start + (k / n) * (goal - start)
-        solutions = robot.ik_within_limits(pose, q_ref=q, frame=CAMERA)
-        if len(solutions) == 0:
-            return None
-        q = solutions[0]
-        rows.append(q)
-    return np.array(rows)
+        poses.append(pose)
+    return _follow(robot, np.asarray(q_from, dtype=float), poses)
 
 
 # When the straight slide is blocked: the camera orbits the fruit (kept on the optical axis, at
@@ -640,17 +636,13 @@ def _roll(robot: UR3, q_from: np.ndarray, roll: float) -> np.ndarray | None:
     (rad), its position held; k = 0 for no roll; None if IK fails."""
     oMcam = robot.frame_pose(q_from, CAMERA)
     n = int(np.ceil(abs(roll) / ROLL_STEP_RAD))
-    rows, q = [], q_from
+    poses = []
     for k in range(1, n + 1):
         c, s = np.cos(roll * k / n), np.sin(roll * k / n)
         pose = oMcam.copy()
         pose[:3, :3] = oMcam[:3, :3] @ np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-        solutions = robot.ik_within_limits(pose, q_ref=q, frame=CAMERA)
-        if len(solutions) == 0:
-            return None
-        q = solutions[0]
-        rows.append(q)
-    return np.array(rows) if rows else np.zeros((0, len(q_from)))
+        poses.append(pose)
+    return _follow(robot, q_from, poses)
 
 
 def _orbit(
@@ -667,13 +659,22 @@ def _orbit(
     `center`, its optical axis through the centre, from `axis` tilted by `tilt` towards the
     unit vector `towards` (perpendicular to axis); k = 0 for no tilt; None if IK fails."""
     n = int(np.ceil(tilt / ORBIT_STEP_RAD))
-    rows, q = [], q_from
+    poses = []
     for k in range(1, n + 1):
         a = tilt * k / n
         new_axis = np.cos(a) * axis + np.sin(a) * towards
         pose = np.eye(4)
         pose[:3, :3] = aim(R, new_axis)
         pose[:3, 3] = center - distance * new_axis
+        poses.append(pose)
+    return _follow(robot, q_from, poses)
+
+
+def _follow(robot: UR3, q_from: np.ndarray, poses: list[np.ndarray]) -> np.ndarray | None:
+    """Joint configurations (k, 6) putting the camera at each of the k poses in turn, each IK
+    solution the one nearest the previous configuration; None if IK fails at one."""
+    rows, q = [], q_from
+    for pose in poses:
         solutions = robot.ik_within_limits(pose, q_ref=q, frame=CAMERA)
         if len(solutions) == 0:
             return None
