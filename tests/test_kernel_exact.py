@@ -202,7 +202,17 @@ def test_the_kernel_calls_a_state_free_exactly_when_coal_does(scene_seed, state_
     kernel, coal_world = KernelWorld.from_scene(scene), ArmWorld.from_scene(scene)
     rng = np.random.default_rng(state_seed)
     for q in rng.uniform(kernel.robot.lower, kernel.robot.upper, size=(150, 6)):
-        assert kernel.is_state_valid(q) == coal_world.is_state_valid(q), q
+        free = kernel.is_state_valid(q)
+        if free != coal_world.is_state_valid(q):
+            # coal's collide and distance can disagree (scene 0 has a cylinder 49 mm deep in
+            # a box that collide misses): then the kernel must side with the distance
+            assert not free and _coal_min_distance(coal_world, q) <= 0.0, q
+
+
+def _coal_min_distance(world: ArmWorld, q: np.ndarray) -> float:
+    model, data = world.geometry_model, world.geometry_data
+    pin.computeDistances(world.robot.model, world.robot.data, model, data, q)
+    return min(data.distanceResults[i].min_distance for i in range(len(model.collisionPairs)))
 
 
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -281,7 +291,10 @@ def test_the_kernel_world_runs_the_compiled_fallback_unless_the_reference_is_ask
 @given(scene_seed=st.integers(0, 400), edge_seed=st.integers(0, 2**31))
 def test_the_compiled_fallback_decides_states_and_edges_as_its_reference(scene_seed, edge_seed):
     """Short edges between random states, where the spheres often touch; both fallbacks see
-    the same kernel refusals, so they also count the same states."""
+    the same kernel refusals, so they also count about the same states. Not exactly: GJK here
+    converges to 1e-9 m and coal to 1e-6, and the motion bounds are summed in another order,
+    so a segment certified by a hair in one may be halved once more in the other (scene 237
+    has an edge with 11 states against 12)."""
     scene = random_scene(scene_seed)
     compiled = KernelWorld.from_scene(scene)
     reference = KernelWorld(compiled.robot.copy(), compiled.obstacles, exact_reference=True)
@@ -291,4 +304,6 @@ def test_the_compiled_fallback_decides_states_and_edges_as_its_reference(scene_s
         b = a + rng.normal(scale=0.15, size=6)
         assert compiled.is_state_valid(a) == reference.is_state_valid(a), a
         assert compiled.is_motion_valid(a, b) == reference.is_motion_valid(a, b), (a, b)
-    assert compiled.exact_states == reference.exact_states
+    assert abs(compiled.exact_states - reference.exact_states) <= max(
+        2, 0.02 * reference.exact_states
+    )
