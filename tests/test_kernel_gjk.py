@@ -52,6 +52,17 @@ def test_a_capsule_across_a_rotated_box():
     assert distance(box, rod) == pytest.approx(0.1 - 0.02 * np.sqrt(2) - 0.01, abs=1e-9)
 
 
+def test_an_early_stop_gives_a_bound_past_stop_and_below_the_distance():
+    # Sphere 0.05 from the cylinder's side (as above): stopping at 0.01 returns some lower
+    # bound between 0.01 and 0.05; a stop past the distance gives the converged answer.
+    cylinder = gjk.cylinder_record(np.zeros(3), np.eye(3), 0.03, 0.05)
+    ball = sphere_row((0.1, 0.0, 0.0), 0.02)
+    early = gjk.shape_distance_until(cylinder[None], 0, ball[None], 0, 0.01)
+    assert 0.01 <= early <= 0.05 + 1e-12
+    late = gjk.shape_distance_until(cylinder[None], 0, ball[None], 0, 1.0)
+    assert late == distance(cylinder, ball)
+
+
 def test_overlapping_cores_give_minus_the_radii():
     box = gjk.box_record(np.zeros(3), np.eye(3), np.array([0.05, 0.05, 0.05]))
     assert distance(box, sphere_row((0.01, 0.0, 0.0), 0.02)) == pytest.approx(-0.02)

@@ -35,7 +35,7 @@ from workbench.kernel.arm import (
     state_clearance,
 )
 from workbench.kernel.geometry import point_distance
-from workbench.kernel.gjk import shape_distance
+from workbench.kernel.gjk import shape_distance, shape_distance_until
 
 ROUNDING_SLACK = 1e-9  # m: off every GJK distance (its lower bound may exceed by rounding)
 EXACT_MAX_NODES = 64  # bisection states per edge (ends included); an edge needing more is refused
@@ -76,7 +76,9 @@ def _visit_exact(obs, o, placed, k, sph, centres, s0, s1, cx, cy, cz, radius, va
     if near >= value:
         return value
     ex_counts[1] += 1
-    return min(value, shape_distance(placed, k, obs, o) - ROUNDING_SLACK)
+    # GJK may stop once its bound clears value: min(value, .) is the same either way
+    d = shape_distance_until(placed, k, obs, o, value + ROUNDING_SLACK)
+    return min(value, d - ROUNDING_SLACK)
 
 
 @numba.njit(cache=True)

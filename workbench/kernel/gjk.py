@@ -161,6 +161,14 @@ def _solve_gram(G, rhs, m, out) -> bool:
 def core_distance(A, i, B, j) -> float:
     """A lower bound (within TOLERANCE when converged) on the distance between the cores of
     shapes A[i] and B[j]; 0 when they intersect."""
+    return core_distance_until(A, i, B, j, math.inf)
+
+
+@numba.njit(cache=True)
+def core_distance_until(A, i, B, j, stop) -> float:
+    """`core_distance`, or an earlier lower bound once one reaches `stop`. The bound only rises
+    over the iterations, so a caller that keeps min(value, distance) with stop = value gets
+    the same answer either way (the exact fallback's nearest-obstacle search)."""
     W = np.empty((4, 3))
     keep = np.empty(4, dtype=np.int64)
     G, rhs, mu = np.empty((3, 3)), np.empty(3), np.empty(3)
@@ -182,7 +190,7 @@ def core_distance(A, i, B, j) -> float:
         bound = (v[0] * wx + v[1] * wy + v[2] * wz) / norm
         if bound > lower:
             lower = bound
-        if norm - lower <= TOLERANCE:
+        if norm - lower <= TOLERANCE or lower >= stop:
             return lower
         W[n, 0], W[n, 1], W[n, 2] = wx, wy, wz
         n = _closest_on_simplex(W, n + 1, v, keep, G, rhs, mu)
@@ -196,6 +204,16 @@ def shape_distance(A, i, B, j) -> float:
     """A lower bound on the distance between shapes A[i] and B[j] (negative: they overlap by
     at least that much of their radii; 0 or less means they touch or overlap)."""
     return core_distance(A, i, B, j) - core_radius(A, i) - core_radius(B, j)
+
+
+@numba.njit(cache=True)
+def shape_distance_until(A, i, B, j, stop) -> float:
+    """`shape_distance`, or an earlier lower bound once one reaches `stop` (see
+    `core_distance_until`)."""
+    ra, rb = core_radius(A, i), core_radius(B, j)
+    # 1e-12 m above stop: far more than the rounding of "+ ra + rb", so a bound that stopped
+    # early still lies above stop once the radii are taken off (as shape_distance rounds)
+    return core_distance_until(A, i, B, j, stop + ra + rb + 1e-12) - ra - rb
 
 
 def cylinder_record(centre: np.ndarray, R: np.ndarray, radius: float, half: float) -> np.ndarray:
