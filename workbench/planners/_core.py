@@ -24,8 +24,9 @@ from workbench.planners.space import Space, ValidityChecker
 ProgressCallback = Callable[[Progress], "bool | None"]
 
 # Trees up to this size are searched by one exact scan; larger ones by the screened search
-# (measured crossover on 6-D trees: 300-500 nodes, CPU time).
-BRUTE_FORCE_MAX = 384
+# (measured crossover on 6-D trees: 100-200 nodes, best of 5 over 3000 queries, round 5;
+# the screen's transposed product moved it down from 300-500).
+BRUTE_FORCE_MAX = 128
 
 
 class Nodes:
@@ -34,9 +35,10 @@ class Nodes:
     Nearest-neighbour queries are brute force, vectorised with numpy: for the tree sizes
     sampling planners reach here (up to ~20k nodes) that beats a kd-tree rebuilt on insertion.
     Small trees (up to `BRUTE_FORCE_MAX` nodes, most plans) get one plain ||y - q||^2 scan and
-    its argmin. Larger ones are screened with ||y||^2 - 2 y.q (one matrix-vector product, y =
+    its argmin. Larger ones are screened with ||y||^2 - 2 y.q (one vector-matrix product, y =
     the weighted coordinates), the near-ties of that screen settled exactly, so it returns what
-    the plain scan returns, three times faster on large trees.
+    the plain scan returns, three times faster on large trees. The screen reads y transposed
+    (d, capacity): a (d,) @ (d, n) product runs twice as fast as (n, d) @ (d,) here.
     """
 
     def __init__(self, dim: int, weights: np.ndarray, capacity: int = 1024) -> None:
@@ -50,19 +52,19 @@ class Nodes:
         self.tid = 0  # 0: the start tree, 1: the goal tree
         self._w = None if np.all(weights == 1.0) else np.asarray(weights, dtype=np.float64)
         self._w2 = None if self._w is None else self._w**2
-        self.y = self.x if self._w is None else np.empty((capacity, dim))  # w x
+        self.yT = np.empty((dim, capacity))  # (w x)^T, for the screen
         self._sq_max = 0.0
 
     def _grow(self) -> None:
         cap = 2 * self.x.shape[0]
-        names = ("x", "parent", "cost", "gid", "sq") + (() if self._w is None else ("y",))
-        for name in names:
+        for name in ("x", "parent", "cost", "gid", "sq"):
             old = getattr(self, name)
             new = np.empty((cap,) + old.shape[1:], dtype=old.dtype)
             new[: self.n] = old[: self.n]
             setattr(self, name, new)
-        if self._w is None:
-            self.y = self.x
+        yT = np.empty((self.dim, cap))
+        yT[:, : self.n] = self.yT[:, : self.n]
+        self.yT = yT
 
     def add(self, x: np.ndarray, parent: int, cost: float, gid: int) -> int:
         if self.n == self.x.shape[0]:
@@ -72,10 +74,8 @@ class Nodes:
         self.parent[i] = parent
         self.cost[i] = cost
         self.gid[i] = gid
-        if self._w is None:
-            y = self.x[i]
-        else:
-            y = self.y[i] = self.x[i] * self._w
+        y = self.x[i] if self._w is None else self.x[i] * self._w
+        self.yT[:, i] = y
         sq = float(y @ y)
         self.sq[i] = sq
         self._sq_max = max(self._sq_max, sq)
@@ -109,16 +109,17 @@ class Nodes:
 
     def _nearest_screened(self, q: np.ndarray, n: int) -> tuple[int, float]:
         qy = q if self._w is None else q * self._w
-        screen = self.y[:n] @ qy  # ||y - q||^2 - ||q||^2 = ||y||^2 - 2 y.q
+        screen = qy @ self.yT[:, :n]  # ||y - q||^2 - ||q||^2 = ||y||^2 - 2 y.q
         screen *= -2.0
         screen += self.sq[:n]
-        i = int(np.argmin(screen))
+        i = int(screen.argmin())
         # The screen's rounding error is below ~(d + 2) eps (||y||^2 + 2 ||y|| ||q||) (Higham,
-        # dot products), far below this margin: every node the exact scan could pick lies
-        # within it of the screen's minimum.
+        # dot products, in any order of summation), far below this margin: every node the exact
+        # scan could pick lies within it of the screen's minimum.
         margin = 1e-12 * (1.0 + 2.0 * self._sq_max + float(qy @ qy))
-        near = np.flatnonzero(screen <= screen[i] + margin)
-        if near.size > 1:
+        close = screen <= screen[i] + margin
+        if np.count_nonzero(close) > 1:  # rare: settle the near-ties exactly
+            near = np.flatnonzero(close)
             diff = self.x[near] - q
             d2 = np.einsum("ij,ij->i", diff, diff) if self._w2 is None else (diff * diff) @ self._w2
             k = int(np.argmin(d2))
