@@ -221,6 +221,11 @@ class KernelWorld:
         # Edges tell a collision of the true shapes from a touch of the padding by the inner
         # spheres; without the fallback the spheres are the truth (every touch collides).
         self._sph_inner = parts.inner if exact_fallback else self.model.sph
+        # The kernel's arguments after the states, fixed for the world's life: packed once, as
+        # the edge checks are the planners' inner loop.
+        world_tail = (*self._world_args(), self._params, self._counts)
+        self._state_tail = (*self._robot_args(False), *world_tail)
+        self._edge_tail = (*self._robot_args(True), *world_tail, self._work)
 
     def _pack_params(self) -> np.ndarray:
         exempt = np.zeros(6) if self.exempt is None else self.exempt
@@ -316,9 +321,7 @@ class KernelWorld:
     def is_state_valid(self, q: np.ndarray) -> bool:
         """True when q (6,) is within the joint limits and every sphere is clear."""
         q = np.ascontiguousarray(q, dtype=float)
-        if K.check_state(
-            q, *self._robot_args(False), *self._world_args(), self._params, self._counts
-        ):
+        if K.check_state(q, *self._state_tail):
             return True
         return self._exact is not None and self._exact.is_state_valid(q)
 
@@ -326,15 +329,7 @@ class KernelWorld:
         """True when the whole straight edge q0 -> q1 is certified free."""
         q0 = np.ascontiguousarray(q0, dtype=float)
         q1 = np.ascontiguousarray(q1, dtype=float)
-        status = K.check_edge(
-            q0,
-            q1,
-            *self._robot_args(True),
-            *self._world_args(),
-            self._params,
-            self._counts,
-            self._work,
-        )
+        status = K.check_edge(q0, q1, *self._edge_tail)
         if status == K.FREE:
             return True
         if self._exact is None or status == K.COLLISION:  # COLLISION: the true shapes too
@@ -350,17 +345,7 @@ class KernelWorld:
         targets = np.ascontiguousarray(np.reshape(targets, (-1, 6)), dtype=float)
         start = 0
         while start < len(targets):
-            refused = start + int(
-                K.first_invalid_edge(
-                    origin,
-                    targets[start:],
-                    *self._robot_args(True),
-                    *self._world_args(),
-                    self._params,
-                    self._counts,
-                    self._work,
-                )
-            )
+            refused = start + int(K.first_invalid_edge(origin, targets[start:], *self._edge_tail))
             if refused == len(targets):
                 return refused
             if self._exact is None or not self.is_motion_valid(origin, targets[refused]):
@@ -374,16 +359,7 @@ class KernelWorld:
         if len(path) == 0:
             return True
         if self._exact is None:
-            return bool(
-                K.path_is_free(
-                    path,
-                    *self._robot_args(True),
-                    *self._world_args(),
-                    self._params,
-                    self._counts,
-                    self._work,
-                )
-            )
+            return bool(K.path_is_free(path, *self._edge_tail))
         if len(path) == 1:
             return self.is_state_valid(path[0])
         return all(self.is_motion_valid(a, b) for a, b in zip(path[:-1], path[1:], strict=True))
