@@ -290,20 +290,22 @@ def test_the_kernel_world_runs_the_compiled_fallback_unless_the_reference_is_ask
 @settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(scene_seed=st.integers(0, 400), edge_seed=st.integers(0, 2**31))
 def test_the_compiled_fallback_decides_states_and_edges_as_its_reference(scene_seed, edge_seed):
-    """Short edges between random states, where the spheres often touch; both fallbacks see
-    the same kernel refusals, so they also count about the same states. Not exactly: GJK here
-    converges to 1e-9 m and coal to 1e-6, and the motion bounds are summed in another order,
-    so a segment certified by a hair in one may be halved once more in the other (scene 237
-    has an edge with 11 states against 12)."""
+    """Short edges between random states, where the spheres often touch: the same verdicts,
+    and on nearly every edge the same number of states (the same algorithm step for step).
+    Not on every one: GJK here converges to 1e-9 m and coal to 1e-6, and coal's distance can
+    report 0 for shapes its own collide calls apart (scene 0), so a state a hair's breadth
+    from contact may collide in one and be bisected around in the other (scene 237 has an
+    edge with 11 states against 12, scene 0 one with 15 against 1)."""
     scene = random_scene(scene_seed)
     compiled = KernelWorld.from_scene(scene)
     reference = KernelWorld(compiled.robot.copy(), compiled.obstacles, exact_reference=True)
     rng = np.random.default_rng(edge_seed)
+    same_states = 0
     for _ in range(60):
         a = rng.uniform(compiled.robot.lower, compiled.robot.upper)
         b = a + rng.normal(scale=0.15, size=6)
         assert compiled.is_state_valid(a) == reference.is_state_valid(a), a
+        before = compiled.exact_states, reference.exact_states
         assert compiled.is_motion_valid(a, b) == reference.is_motion_valid(a, b), (a, b)
-    assert abs(compiled.exact_states - reference.exact_states) <= max(
-        2, 0.02 * reference.exact_states
-    )
+        same_states += (compiled.exact_states - before[0]) == (reference.exact_states - before[1])
+    assert same_states >= 57
