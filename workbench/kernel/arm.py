@@ -216,27 +216,55 @@ def placed_clearance(
             if early:
                 return True
     for p in range(self_pairs.shape[0]):
-        a, b = self_pairs[p, 0], self_pairs[p, 1]
-        dx = bounds[a, 0] - bounds[b, 0]
-        dy = bounds[a, 1] - bounds[b, 1]
-        dz = bounds[a, 2] - bounds[b, 2]
-        d = math.sqrt(dx * dx + dy * dy + dz * dz) - link_bound[a, 3] - link_bound[b, 3] - ms
-        if d <= params[24]:
-            d = BIG
-            for s in range(link_i[a, 0], link_i[a, 1]):
-                for t in range(link_i[b, 0], link_i[b, 1]):
-                    ex = centres[s, 0] - centres[t, 0]
-                    ey = centres[s, 1] - centres[t, 1]
-                    ez = centres[s, 2] - centres[t, 2]
-                    e = math.sqrt(ex * ex + ey * ey + ez * ez) - sph[s, 3] - sph[t, 3] - ms
-                    if e < d:
-                        d = e
+        d = pair_clearance(p, sph, link_i, link_bound, self_pairs, centres, bounds, ms, params)
         clear[L + p] = d
         if d <= 0.0:
             hit = True
             if early:
                 return True
     return hit
+
+
+@numba.njit(cache=True, inline="always")  # no reference counting per call
+def pair_clearance(p, sph, link_i, link_bound, self_pairs, centres, bounds, ms, params) -> float:
+    """Self pair p's clearance (margin ms subtracted) from placed spheres: its bound spheres'
+    distance when that exceeds coarse_self, else sphere by sphere."""
+    a, b = self_pairs[p, 0], self_pairs[p, 1]
+    dx = bounds[a, 0] - bounds[b, 0]
+    dy = bounds[a, 1] - bounds[b, 1]
+    dz = bounds[a, 2] - bounds[b, 2]
+    d = math.sqrt(dx * dx + dy * dy + dz * dz) - link_bound[a, 3] - link_bound[b, 3] - ms
+    if d <= params[24]:
+        d = BIG
+        for s in range(link_i[a, 0], link_i[a, 1]):
+            for t in range(link_i[b, 0], link_i[b, 1]):
+                ex = centres[s, 0] - centres[t, 0]
+                ey = centres[s, 1] - centres[t, 1]
+                ez = centres[s, 2] - centres[t, 2]
+                e = math.sqrt(ex * ex + ey * ey + ez * ez) - sph[s, 3] - sph[t, 3] - ms
+                if e < d:
+                    d = e
+    return d
+
+
+@numba.njit(cache=True)
+def entry_clearance(
+    i, sph, link_i, link_bound, self_pairs, obs, grid_f, grid_i, cell_start, cell_items,
+    global_items, stamp, params, exempt, centres, bounds,
+) -> float:  # fmt: skip
+    """One entry of `placed_clearance` (part i < L against the world, else self pair i - L)."""
+    mw = 0.0 if exempt else params[0]
+    ms = 0.0 if exempt else params[1]
+    L = link_i.shape[0]
+    if i >= L:
+        p = i - L
+        return pair_clearance(p, sph, link_i, link_bound, self_pairs, centres, bounds, ms, params)
+    if link_i[i, 3] == 0:
+        return BIG
+    return _link_clearance(
+        i, sph, link_i, link_bound, centres, bounds, obs, grid_f, grid_i, cell_start, cell_items,
+        global_items, stamp, mw, params[3], params[4],
+    )  # fmt: skip
 
 
 @numba.njit(cache=True)

@@ -29,8 +29,8 @@ from workbench.kernel.arm import (
     _cell_range,
     _is_exempt,
     _within_limits,
+    entry_clearance,
     forward,
-    placed_clearance,
     segment_failing,
     state_clearance,
 )
@@ -147,7 +147,7 @@ def _entry_exact(
 def _state_collides(
     exempt, clear, exact, placed, sph, sph_inner, link_i, link_bound, self_pairs, centres,
     bounds, obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp, params, padding,
-    scratch, ex_counts,
+    ex_counts,
 ) -> bool:  # fmt: skip
     """A placed state (its clearances `clear`, exact ones so far in `exact`, NaN unknown)
     collides on the true shapes."""
@@ -158,11 +158,31 @@ def _state_collides(
             break
     if not touching:
         return False
-    if placed_clearance(
-        sph_inner, link_i, link_bound, self_pairs, obs, grid_f, grid_i, cell_start, cell_items,
-        global_items, stamp, params, exempt, True, scratch, centres, bounds,
-    ):  # fmt: skip
-        return True  # an inner sphere touches: the true shape does too
+    # An inner sphere touches (the true shape does too) only in an entry whose spheres do:
+    # same centres, smaller radii, the same bound spheres.
+    for i in range(clear.shape[0]):
+        if clear[i] <= 0.0 and (
+            entry_clearance(
+                i,
+                sph_inner,
+                link_i,
+                link_bound,
+                self_pairs,
+                obs,
+                grid_f,
+                grid_i,
+                cell_start,
+                cell_items,
+                global_items,
+                stamp,
+                params,
+                exempt,
+                centres,
+                bounds,
+            )  # fmt: skip
+            <= 0.0
+        ):
+            return True
     for i in range(clear.shape[0]):
         if clear[i] <= 0.0:
             if math.isnan(exact[i]):
@@ -182,7 +202,7 @@ def _state_collides(
 # global_items, stamp). An edge's states live in `nodes` = (t_of (N,), clear (N, L + P),
 # exact (N, L + P), exempt (N,), verdict (N,), at (3,): states so far, the state whose spheres
 # are placed in `placed`, the state whose parts are); `placed` = (T, centres, bounds, parts
-# posed, q, scratch clearances).
+# posed, q).
 
 
 @numba.njit(cache=True)
@@ -198,14 +218,13 @@ def _new_nodes(n, nc):
 
 
 @numba.njit(cache=True)
-def _new_placed(m, L, columns, nc):
+def _new_placed(m, L, columns):
     return (
         np.empty((7, 3, 4)),
         np.empty((m, 3)),
         np.empty((L, 3)),
         np.empty((L, columns)),
         np.empty(6),
-        np.empty(nc),
     )
 
 
@@ -262,7 +281,7 @@ def _collides(n, q0, dq, robot, world, params, nodes, placed, ex_counts) -> bool
         hit = _state_collides(
             exempt[n], clear[n], exact[n], placed[3], sph, sph_inner, link_i, link_bound,
             self_pairs, placed[1], placed[2], obs, grid_f, grid_i, cell_start, cell_items,
-            global_items, stamp, params, padding, placed[5], ex_counts,
+            global_items, stamp, params, padding, ex_counts,
         )  # fmt: skip
         verdict[n] = _COLLIDES if hit else _FREE
     return verdict[n] == _COLLIDES
@@ -310,7 +329,7 @@ def exact_edge(q0, q1, touched, robot, rho, world, params, ex_counts) -> bool:
     L, P = link_i.shape[0], self_pairs.shape[0]
     nc = L + P
     nodes = _new_nodes(EXACT_MAX_NODES + 1, nc)  # + 1: the touched state, if off the grid
-    placed = _new_placed(sph.shape[0], L, robot[7].shape[1], nc)
+    placed = _new_placed(sph.shape[0], L, robot[7].shape[1])
     dq = q1 - q0
     span = 0.0
     for j in range(6):
@@ -372,7 +391,7 @@ def exact_state_valid(q, robot, world, params, ex_counts) -> bool:
         return False
     L, P = robot[3].shape[0], robot[5].shape[0]
     nodes = _new_nodes(1, L + P)
-    placed = _new_placed(robot[2].shape[0], L, robot[7].shape[1], L + P)
+    placed = _new_placed(robot[2].shape[0], L, robot[7].shape[1])
     zero = np.zeros(6)
     n = _state(0.0, q, zero, robot, world, params, nodes, placed, ex_counts)
     return not _collides(n, q, zero, robot, world, params, nodes, placed, ex_counts)
