@@ -22,6 +22,8 @@ Every row also carries its kind, label and shade colour (BGR, float32 values).
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba
 import numpy as np
 
@@ -97,7 +99,10 @@ def _row_sphere(prim, xs, dy, inv_len, c0, c1, trow, lrow):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _row_capsule(prim, xs, dy, inv_len, c0, c1, trow, lrow):
+def _row_capsule(prim, xs, dy, inv_len, c0, c1, trow, lrow, cap):
+    # two passes: the cylinder body over the span (straight-line code the compiler
+    # vectorises), then the end spheres only at the pixels whose ray meets the infinite
+    # cylinder outside the body (near the ends: a few per row), with the same expressions
     p00, p01, p02 = prim[P], prim[P + 1], prim[P + 2]
     p10, p11, p12 = prim[P + 3], prim[P + 4], prim[P + 5]
     ba0, ba1, ba2 = prim[P + 6], prim[P + 7], prim[P + 8]
@@ -115,7 +120,16 @@ def _row_capsule(prim, xs, dy, inv_len, c0, c1, trow, lrow):
         t_body = (-b - np.sqrt(h)) / a
         y = baoa + t_body * bard
         body = (h >= 0.0) & (y > 0.0) & (y < baba) & (t_body > _EPS)
+        cap[col] = (h >= 0.0) & ~body
         first = y <= 0.0
+        trow[col] = t_body if body else np.inf
+        lrow[col] = first  # which end sphere, read by the second pass
+    for col in range(c0, c1):
+        if not cap[col]:
+            continue
+        dx = xs[col]
+        rdrd = dx * dx + dy * dy + 1.0
+        first = lrow[col] != 0.0
         pcx = p00 if first else p10
         pcy = p01 if first else p11
         pcz = p02 if first else p12
@@ -123,10 +137,9 @@ def _row_capsule(prim, xs, dy, inv_len, c0, c1, trow, lrow):
         cc = pcx * pcx + pcy * pcy + pcz * pcz - rr
         hh = bb * bb - rdrd * cc
         t_cap = (-bb - np.sqrt(hh)) / rdrd
-        cap = (h >= 0.0) & (hh >= 0.0) & (t_cap > _EPS)
-        t = t_body if body else (t_cap if cap else np.inf)
-        trow[col] = t
-        lrow[col] = _lam_capsule(prim, inv_r, inv_baba, dx, dy, t, inv_len[col])
+        trow[col] = t_cap if (hh >= 0.0) & (t_cap > _EPS) else np.inf
+    for col in range(c0, c1):
+        lrow[col] = _lam_capsule(prim, inv_r, inv_baba, xs[col], dy, trow[col], inv_len[col])
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -206,44 +219,40 @@ def _lam_capsule(prim, inv_r, inv_baba, dx, dy, t, inv_len):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _draw(prim, c0, c1, trow, lrow, ambient, diffuse, zrow, crow, labrow):
-    # the z-test over a span, and the depth, Lambert-shaded colour and label of each winner
-    label = np.int32(prim[LABEL])
-    b, g, r = np.float32(prim[BGR]), np.float32(prim[BGR + 1]), np.float32(prim[BGR + 2])
-    for col in range(c0, c1):
-        t = trow[col]
-        if t < zrow[col]:
-            zrow[col] = t
-            shade = np.float32(ambient + diffuse * lrow[col])
-            crow[col, 0] = np.uint8(shade * b + np.float32(0.5))
-            crow[col, 1] = np.uint8(shade * g + np.float32(0.5))
-            crow[col, 2] = np.uint8(shade * r + np.float32(0.5))
-            labrow[col] = label
-
-
-@numba.njit(cache=True, error_model="numpy")
-def _cast(prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, color, labels):
-    # row by row: cleared, then the primitives cast in order (per pixel the order, hence the
-    # winner of a tie, is the reference's). Each kind's row pass computes the hit and its
-    # Lambert factor for the whole span in straight-line code that the compiler vectorises
-    # (the divisions and square roots are most of a pixel's cost); only the z-test and the
-    # writes run pixel by pixel. Serial on purpose: the workbench runs two trials at once on
-    # two cores, and threads that wait for each other fare badly on a busy machine.
+def _cast(prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, color, labels, dz):
+    # Row by row: the primitives cast in order, each kind's row pass computing the hit and
+    # its Lambert factor over the span in straight-line code that the compiler vectorises
+    # (the divisions and square roots are most of a pixel's cost), then a branch-free z-test
+    # that keeps the nearest t, its Lambert factor and its primitive (a strict test: per
+    # pixel the order, hence the winner of a tie, is the reference's). Colour and label are
+    # written once per pixel at the end of the row, from the winner: the shade of the
+    # primitive that wins last, as when every win was painted. Returns the number of pixels
+    # whose z lies in `dz` = (d_min, d_max) (the depth noise draws one normal per such pixel).
+    # Serial on purpose: the workbench runs two trials at once on two cores, and threads that
+    # wait for each other fare badly on a busy machine.
     H, W = zbuf.shape
     trow = np.empty(W)
     lrow = np.empty(W)
+    lam = np.empty(W)
+    win = np.empty(W, dtype=np.int32)
     odd = np.zeros(W, dtype=np.bool_)
+    n = prims.shape[0]
+    # the shade colour and label of each primitive, index 0 the background
+    shades = np.empty((n + 1, 3), dtype=np.float32)
+    names = np.zeros(n + 1, dtype=np.int32)
+    for i in range(n):
+        for ch in range(3):
+            shades[i + 1, ch] = np.float32(prims[i, BGR + ch])
+        names[i + 1] = np.int32(prims[i, LABEL])
+    d_min, d_max = dz
+    valid = 0
     for row in range(H):
         zrow, crow, labrow = zbuf[row], color[row], labels[row]
-        for col in range(W):
-            zrow[col] = np.inf
-            labrow[col] = 0
-            crow[col, 0] = bgr[0]
-            crow[col, 1] = bgr[1]
-            crow[col, 2] = bgr[2]
+        zrow[:] = np.inf
+        win[:] = 0
         dy = ys[row]
         row_len = inv_len[row]
-        for i in range(prims.shape[0]):
+        for i in range(n):
             c0, c1 = spans[i, row, 0], spans[i, row, 1]
             if c1 <= c0:
                 continue
@@ -252,7 +261,7 @@ def _cast(prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, colo
             if kind == SPHERE:
                 _row_sphere(prim, xs, dy, row_len, c0, c1, trow, lrow)
             elif kind == CAPSULE:
-                _row_capsule(prim, xs, dy, row_len, c0, c1, trow, lrow)
+                _row_capsule(prim, xs, dy, row_len, c0, c1, trow, lrow, odd)
             elif kind == BOX:
                 _row_box(prim, xs32, dy, row_len, c0, c1, trow, lrow, odd)
                 for col in range(c0, c1):
@@ -260,18 +269,32 @@ def _cast(prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, colo
                         trow[col], lrow[col] = _box(prim, xs[col], dy)
             else:
                 _row_disc(prim, xs, dy, row_len, c0, c1, trow, lrow)
-            _draw(prim, c0, c1, trow, lrow, ambient, diffuse, zrow, crow, labrow)
+            _ztest(i + 1, c0, c1, trow, lrow, zrow, lam, win)
+        for col in range(W):
+            k = win[col]
+            labrow[col] = names[k]
+            if k == 0:
+                crow[col, 0], crow[col, 1], crow[col, 2] = bgr[0], bgr[1], bgr[2]
+                continue
+            z = zrow[col]
+            if z >= d_min and z <= d_max:  # finite: a hit
+                valid += 1
+            shade = np.float32(ambient + diffuse * lam[col])
+            crow[col, 0] = np.uint8(shade * shades[k, 0] + np.float32(0.5))
+            crow[col, 1] = np.uint8(shade * shades[k, 1] + np.float32(0.5))
+            crow[col, 2] = np.uint8(shade * shades[k, 2] + np.float32(0.5))
+    return valid
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _count_valid(zbuf, d_min, d_max):
-    n = 0
-    for row in range(zbuf.shape[0]):
-        for col in range(zbuf.shape[1]):
-            z = zbuf[row, col]
-            if np.isfinite(z) and z >= d_min and z <= d_max:
-                n += 1
-    return n
+def _ztest(k, c0, c1, trow, lrow, zrow, lam, win):
+    # nearest hit so far over a span, written as selects so that it vectorises
+    for col in range(c0, c1):
+        t = trow[col]
+        near = t < zrow[col]
+        zrow[col] = t if near else zrow[col]
+        lam[col] = lrow[col] if near else lam[col]
+        win[col] = k if near else win[col]
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -394,6 +417,17 @@ def inverse_ray_lengths(xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
     return 1.0 / np.sqrt(x2 + y2 + 1.0)
 
 
+class Cast(NamedTuple):
+    """What `cast` returns: `zbuf` (H, W) float64 (inf = nothing hit), `color` (H, W, 3)
+    uint8 BGR, `labels` (H, W) int32, and `n_valid` the number of pixels whose z lies in the
+    depth range (those `depth_image` gives a depth and a noise draw)."""
+
+    zbuf: np.ndarray
+    color: np.ndarray
+    labels: np.ndarray
+    n_valid: int
+
+
 def cast(
     prims: np.ndarray,
     crops: np.ndarray,
@@ -403,13 +437,14 @@ def cast(
     ambient: float,
     background_bgr: tuple[int, int, int],
     inv_len: np.ndarray | None = None,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    *,
+    depth_range: tuple[float, float] = (0.0, np.inf),
+) -> Cast:
     """Cast packed primitives `prims` (n, PRIM_COLUMNS) over their pixel `crops` (n, 4)
-    (row0, row1, col0, col1); returns the z-buffer (H, W) float64 (inf = nothing hit), the
-    colour (H, W, 3) uint8 BGR and the labels (H, W) int32. `xs` (W,), `ys` (H,): the
-    normalised ray coordinates of the pixel columns and rows; `intrinsics` (fx, fy, cx, cy);
-    `ambient`: the unlit share of a colour; `inv_len` (H, W): `inverse_ray_lengths(xs, ys)`,
-    computed here when not given."""
+    (row0, row1, col0, col1). `xs` (W,), `ys` (H,): the normalised ray coordinates of the
+    pixel columns and rows; `intrinsics` (fx, fy, cx, cy); `ambient`: the unlit share of a
+    colour; `inv_len` (H, W): `inverse_ray_lengths(xs, ys)`, computed here when not given;
+    `depth_range` (d_min, d_max) m: the z range `Cast.n_valid` counts."""
     if inv_len is None:
         inv_len = inverse_ray_lengths(xs, ys)
     prims = np.ascontiguousarray(prims, dtype=np.float64).reshape(-1, PRIM_COLUMNS)
@@ -424,8 +459,11 @@ def cast(
     xs32 = xs.astype(np.float32)
     inv_len = np.ascontiguousarray(inv_len, dtype=np.float64)
     diffuse = float(1.0 - ambient)
-    _cast(prims, spans, xs, ys, xs32, inv_len, float(ambient), diffuse, bgr, zbuf, color, labels)
-    return zbuf, color, labels
+    dz = (float(depth_range[0]), float(depth_range[1]))
+    n_valid = _cast(
+        prims, spans, xs, ys, xs32, inv_len, float(ambient), diffuse, bgr, zbuf, color, labels, dz
+    )
+    return Cast(zbuf, color, labels, int(n_valid))
 
 
 def depth_image(
@@ -434,14 +472,18 @@ def depth_image(
     d_max: float,
     noise_k: float,
     rng: np.random.Generator | None,
+    n_valid: int | None = None,
 ) -> np.ndarray:
     """(H, W) float32 depth of a z-buffer: 0 outside [d_min, d_max] or where nothing was hit,
     plus noise sigma = noise_k z^2 drawn from `rng` (standard normals in float32, one per valid
-    pixel in row-major order, as the reference draws them); no noise when `rng` is None."""
+    pixel in row-major order, as the reference draws them); no noise when `rng` is None.
+    `n_valid`: the number of valid pixels when known (`Cast.n_valid`), else counted here."""
     depth = np.empty(zbuf.shape, dtype=np.float32)
     noise = np.zeros(0, dtype=np.float32)
     if rng is not None and noise_k > 0:
-        n = _count_valid(zbuf, float(d_min), float(d_max))
-        noise = rng.standard_normal(n, dtype=np.float32)
+        if n_valid is None:
+            z = zbuf[np.isfinite(zbuf)]
+            n_valid = int(np.count_nonzero((z >= d_min) & (z <= d_max)))
+        noise = rng.standard_normal(n_valid, dtype=np.float32)
     _depth(zbuf, float(d_min), float(d_max), noise, float(noise_k), depth)
     return depth

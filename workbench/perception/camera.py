@@ -336,7 +336,7 @@ class RGBDCamera:
         intrinsics = (cam.fx, cam.fy, cam.cx, cam.cy)
         if self._inv_len is None:  # fixed by the intrinsics: computed on the first frame
             self._inv_len = raster.inverse_ray_lengths(self._xs, self._ys)
-        zbuf, color, labels = raster.cast(
+        out = raster.cast(
             prims,
             crops,
             self._xs,
@@ -345,8 +345,12 @@ class RGBDCamera:
             opt.ambient,
             opt.background_bgr,
             inv_len=self._inv_len,
+            depth_range=(cam.d_min, cam.d_max),
         )
-        depth = raster.depth_image(zbuf, cam.d_min, cam.d_max, opt.depth_noise_k, rng)
+        depth = raster.depth_image(
+            out.zbuf, cam.d_min, cam.d_max, opt.depth_noise_k, rng, n_valid=out.n_valid
+        )
+        color, labels = out.color, out.labels
         return Frame(color=color, depth=depth, labels=labels, oMc=oMc)
 
     def _pack(self, scene: Scene, oMc: np.ndarray, roi) -> tuple[np.ndarray, np.ndarray]:
