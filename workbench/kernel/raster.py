@@ -27,6 +27,8 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
+from workbench.kernel import normal
+
 SPHERE, CAPSULE, BOX, DISC = 0, 1, 2, 3
 # columns 0-4: kind, label, b, g, r; parameters from column 5 on
 KIND, LABEL, BGR = 0, 1, 2
@@ -317,6 +319,23 @@ def _depth(zbuf, d_min, d_max, noise, k, depth):
 
 
 @numba.njit(cache=True, error_model="numpy")
+def _depth_drawn(zbuf, d_min, d_max, k, words, depth):
+    # `_depth` with the noise drawn here, pixel by pixel in the same row-major order, by
+    # numpy's own float32 normal (workbench.kernel.normal) from the PCG64 state `words`
+    st = (words[0], words[1], words[2], words[3], words[4], words[5])
+    for row in range(zbuf.shape[0]):
+        for col in range(zbuf.shape[1]):
+            z = zbuf[row, col]
+            if np.isfinite(z) and z >= d_min and z <= d_max:
+                x, st = normal.standard_normal_f(st)
+                depth[row, col] = np.float32(z + np.float64(x) * (k * z * z))
+            else:
+                depth[row, col] = np.float32(0.0)
+    for i in range(6):
+        words[i] = st[i]
+
+
+@numba.njit(cache=True, error_model="numpy")
 def _interval(a, z, r, f, c):
     # the image range of a sphere along one axis (camera.RGBDCamera._interval)
     rho = np.hypot(a, z)
@@ -476,10 +495,17 @@ def depth_image(
 ) -> np.ndarray:
     """(H, W) float32 depth of a z-buffer: 0 outside [d_min, d_max] or where nothing was hit,
     plus noise sigma = noise_k z^2 drawn from `rng` (standard normals in float32, one per valid
-    pixel in row-major order, as the reference draws them); no noise when `rng` is None.
+    pixel in row-major order, as the reference draws them: from numpy's default bit generator
+    they are drawn inside the compiled loop, workbench.kernel.normal, which leaves `rng` where
+    `rng.standard_normal(n, dtype=np.float32)` would); no noise when `rng` is None.
     `n_valid`: the number of valid pixels when known (`Cast.n_valid`), else counted here."""
     depth = np.empty(zbuf.shape, dtype=np.float32)
     noise = np.zeros(0, dtype=np.float32)
+    if rng is not None and noise_k > 0 and normal.supports(rng):
+        state = normal.PCG64State(rng)
+        _depth_drawn(zbuf, float(d_min), float(d_max), float(noise_k), state.words, depth)
+        state.store(rng)
+        return depth
     if rng is not None and noise_k > 0:
         if n_valid is None:
             z = zbuf[np.isfinite(zbuf)]
