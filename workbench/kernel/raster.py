@@ -9,6 +9,12 @@ a shade differently: colour within the tolerance tests/test_raster.py states. Pr
 cast in the order given, each only over its pixel crop, and the nearest hit wins with a
 strict z-test (an earlier primitive keeps a tie), as in the reference.
 
+Every per-pixel loop runs over unsigned indices (`range(np.uint64(c0), np.uint64(c1))`):
+with signed ones numba wraps negative indices round, a select per access that stops the
+compiler from vectorising the loop (four times slower). Loops whose writes are conditional
+keep a signed range, so stay scalar: vectorised, their writes become masked stores, slower
+than the scalar loop on the workbench's CPU.
+
 Packed primitive rows (float64, `PRIM_COLUMNS` wide), by kind:
 - SPHERE: C (3), r, c = C.C - r^2;
 - CAPSULE: p0 (3), p1 (3), ba = p1 - p0 (3), ba.ba, ba.oa, c (the body's constant), r, r^2,
@@ -89,7 +95,7 @@ def _box(prim, dx, dy):
 def _row_sphere(prim, xs, dy, inv_len, c0, c1, trow, lrow):
     C0, C1, C2, c = prim[P], prim[P + 1], prim[P + 2], prim[P + 4]
     inv_r = 1.0 / prim[P + 3]
-    for col in range(c0, c1):
+    for col in range(np.uint64(c0), np.uint64(c1)):
         dx = xs[col]
         a = dx * dx + dy * dy + 1.0
         b = dx * C0 + dy * C1 + C2
@@ -111,7 +117,7 @@ def _row_capsule(prim, xs, dy, inv_len, c0, c1, trow, lrow, cap):
     baba, baoa, c, rr = prim[P + 9], prim[P + 10], prim[P + 11], prim[P + 13]
     oa0, oa1, oa2 = -p00, -p01, -p02
     inv_r, inv_baba = 1.0 / prim[P + 12], 1.0 / baba
-    for col in range(c0, c1):
+    for col in range(np.uint64(c0), np.uint64(c1)):
         dx = xs[col]
         bard = dx * ba0 + dy * ba1 + ba2
         rdoa = dx * oa0 + dy * oa1 + oa2
@@ -126,7 +132,7 @@ def _row_capsule(prim, xs, dy, inv_len, c0, c1, trow, lrow, cap):
         first = y <= 0.0
         trow[col] = t_body if body else np.inf
         lrow[col] = first  # which end sphere, read by the second pass
-    for col in range(c0, c1):
+    for col in range(c0, c1):  # signed: sparse, so kept scalar (see the module docstring)
         if not cap[col]:
             continue
         dx = xs[col]
@@ -140,7 +146,7 @@ def _row_capsule(prim, xs, dy, inv_len, c0, c1, trow, lrow, cap):
         hh = bb * bb - rdrd * cc
         t_cap = (-bb - np.sqrt(hh)) / rdrd
         trow[col] = t_cap if (hh >= 0.0) & (t_cap > _EPS) else np.inf
-    for col in range(c0, c1):
+    for col in range(np.uint64(c0), np.uint64(c1)):
         lrow[col] = _lam_capsule(prim, inv_r, inv_baba, xs[col], dy, trow[col], inv_len[col])
 
 
@@ -154,7 +160,7 @@ def _row_box(prim, xs32, dy, inv_len, c0, c1, trow, lrow, odd):
     one = np.float32(1.0)
     eps = np.float32(_EPS)
     dy32 = np.float32(dy)
-    for col in range(c0, c1):
+    for col in range(np.uint64(c0), np.uint64(c1)):
         dx = xs32[col]
         d0 = R00 * dx + R10 * dy32 + R20
         d1 = R01 * dx + R11 * dy32 + R21
@@ -182,7 +188,7 @@ def _row_disc(prim, xs, dy, inv_len, c0, c1, trow, lrow):
     c0_, c1_, c2_ = prim[P], prim[P + 1], prim[P + 2]
     n0, n1, n2 = prim[P + 3], prim[P + 4], prim[P + 5]
     nc, rr = prim[P + 6], prim[P + 7]
-    for col in range(c0, c1):
+    for col in range(np.uint64(c0), np.uint64(c1)):
         dx = xs[col]
         nd = dx * n0 + dy * n1 + n2
         t = nc / nd
@@ -222,16 +228,17 @@ def _lam_capsule(prim, inv_r, inv_baba, dx, dy, t, inv_len):
 
 @numba.njit(cache=True, error_model="numpy")
 def _cast(prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, color, labels, dz):
-    # Row by row: the primitives cast in order, each kind's row pass computing the hit and
-    # its Lambert factor over the span in straight-line code that the compiler vectorises
-    # (the divisions and square roots are most of a pixel's cost), then a branch-free z-test
-    # that keeps the nearest t, its Lambert factor and its primitive (a strict test: per
-    # pixel the order, hence the winner of a tie, is the reference's). Colour and label are
-    # written once per pixel at the end of the row, from the winner: the shade of the
-    # primitive that wins last, as when every win was painted. Returns the number of pixels
-    # whose z lies in `dz` = (d_min, d_max) (the depth noise draws one normal per such pixel).
-    # Serial on purpose: the workbench runs two trials at once on two cores, and threads that
-    # wait for each other fare badly on a busy machine.
+    # Row by row, the primitives in order: each kind's row pass computes the hit and its
+    # Lambert factor over the span in straight-line code that the compiler vectorises (the
+    # divisions and square roots are most of a pixel's cost), then the z-test keeps the
+    # nearest t, its Lambert factor and its primitive (a strict test: per pixel the order,
+    # hence the winner of a tie, is the reference's). Colour and label are written once per
+    # pixel at the end of the row, from the winner. Returns the number of pixels whose z
+    # lies in `dz` = (d_min, d_max) (the depth noise draws one normal per such pixel).
+    # [decision] no occlusion culling: casting the nearest primitives first and skipping
+    # the runs they hide cost more in the scans than it saved (measured on servo frames).
+    # Serial on purpose: the workbench runs two trials at once on two cores, and threads
+    # that wait for each other fare badly on a busy machine.
     H, W = zbuf.shape
     trow = np.empty(W)
     lrow = np.empty(W)
@@ -290,13 +297,15 @@ def _cast(prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, colo
 
 @numba.njit(cache=True, error_model="numpy")
 def _ztest(k, c0, c1, trow, lrow, zrow, lam, win):
-    # nearest hit so far over a span, written as selects so that it vectorises
+    # the nearest hit so far over a span (strict: a tie stays with the earlier primitive).
+    # Scalar on purpose (a signed range): vectorised, the three conditional writes become
+    # masked stores, slower than this loop on the workbench's CPU.
     for col in range(c0, c1):
         t = trow[col]
-        near = t < zrow[col]
-        zrow[col] = t if near else zrow[col]
-        lam[col] = lrow[col] if near else lam[col]
-        win[col] = k if near else win[col]
+        if t < zrow[col]:
+            zrow[col] = t
+            lam[col] = lrow[col]
+            win[col] = k
 
 
 @numba.njit(cache=True, error_model="numpy")
