@@ -139,6 +139,15 @@ def _planned(session, **panel):
     return session.outcome
 
 
+def test_a_page_connecting_gets_its_camera_panel_built_and_hidden(tab):
+    # built at connection so the first Servo's frame need not wait for its charts; it shows
+    # with the first frame
+    _, session = tab
+    assert wait_until(lambda: session.servo is not None)
+    assert session.servo.panel.visible is False
+    assert session.servo.image_frames == 0
+
+
 def test_animate_plays_the_timed_trajectory_to_its_last_configuration(tab):
     client, session = tab
     out = _planned(session)

@@ -815,6 +815,9 @@ class Workbench:
         from workbench.server.notices import hide_software_webgl_notice
 
         hide_software_webgl_notice(client)
+        from workbench.server import servo_view
+
+        servo_view.prepare(session)
         if self.demo_on_connect:
             session.demo()
 

@@ -131,6 +131,13 @@ def _servo_view(session) -> ServoView:
     return session.servo
 
 
+def prepare(session) -> None:
+    """Build the session's Camera panel hidden, when the page connects: the page then lays out
+    its image and charts before the first Servo or Pick, whose first frame would otherwise
+    wait for them (issue 13: the first frame within 1 s of pressing Servo)."""
+    _servo_view(session).set_visible(False)
+
+
 def start(session):
     """Servo from the last successful plan's X_end (on the session's job thread)."""
     out = session.outcome
