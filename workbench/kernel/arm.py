@@ -123,6 +123,16 @@ def _cell_range(c, reach, lo, cell, n) -> tuple[int, int]:
 
 
 @numba.njit(cache=True, inline="always")  # no reference counting per call
+def _cell_box(cx, cy, cz, reach, grid_f, grid_i) -> tuple[int, int, int, int, int, int]:
+    """(x0, x1, y0, y1, z0, z1): the grid cells, inclusive, that the box of half side `reach`
+    about (cx, cy, cz) overlaps; cell (x, y, z) is x + nx (y + ny z) in cell_start."""
+    x0, x1 = _cell_range(cx, reach, grid_f[0], grid_f[3], grid_i[0])
+    y0, y1 = _cell_range(cy, reach, grid_f[1], grid_f[3], grid_i[1])
+    z0, z1 = _cell_range(cz, reach, grid_f[2], grid_f[3], grid_i[2])
+    return x0, x1, y0, y1, z0, z1
+
+
+@numba.njit(cache=True, inline="always")  # no reference counting per call
 def _link_clearance(
     k, sph, link_i, link_bound, centres, bounds, obs, grid_f, grid_i, cell_start, cell_items,
     global_items, stamp, margin, cap, coarse,
@@ -137,11 +147,8 @@ def _link_clearance(
         w = _visit(obs, o, cx, cy, cz, radius, sph, centres, s0, s1, margin, coarse, w)
     if cell_items.shape[0] == 0:
         return w
-    reach = radius + cap + margin
-    nx, ny, nz = grid_i[0], grid_i[1], grid_i[2]
-    x0, x1 = _cell_range(cx, reach, grid_f[0], grid_f[3], nx)
-    y0, y1 = _cell_range(cy, reach, grid_f[1], grid_f[3], ny)
-    z0, z1 = _cell_range(cz, reach, grid_f[2], grid_f[3], nz)
+    nx, ny = grid_i[0], grid_i[1]
+    x0, x1, y0, y1, z0, z1 = _cell_box(cx, cy, cz, radius + cap + margin, grid_f, grid_i)
     for z in range(z0, z1 + 1):
         for y in range(y0, y1 + 1):
             for x in range(x0, x1 + 1):
@@ -460,11 +467,8 @@ def _mark_part_near(
         _mark_near(obs, global_items[g], cx, cy, cz, radius, sph, centres, s0, s1, delta, near)
     if cell_items.shape[0] == 0:
         return
-    nx, ny, nz = grid_i[0], grid_i[1], grid_i[2]
-    reach = radius + delta
-    x0, x1 = _cell_range(cx, reach, grid_f[0], grid_f[3], nx)
-    y0, y1 = _cell_range(cy, reach, grid_f[1], grid_f[3], ny)
-    z0, z1 = _cell_range(cz, reach, grid_f[2], grid_f[3], nz)
+    nx, ny = grid_i[0], grid_i[1]
+    x0, x1, y0, y1, z0, z1 = _cell_box(cx, cy, cz, radius + delta, grid_f, grid_i)
     for z in range(z0, z1 + 1):
         for y in range(y0, y1 + 1):
             for x in range(x0, x1 + 1):

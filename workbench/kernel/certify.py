@@ -26,7 +26,7 @@ import numpy as np
 
 from workbench.kernel.arm import (
     BIG,
-    _cell_range,
+    _cell_box,
     _is_exempt,
     _within_limits,
     entry_clearance,
@@ -101,11 +101,8 @@ def part_distance(
         )
     if cell_items.shape[0] == 0:
         return value
-    span = radius + reach
-    nx, ny, nz = grid_i[0], grid_i[1], grid_i[2]
-    x0, x1 = _cell_range(cx, span, grid_f[0], grid_f[3], nx)
-    y0, y1 = _cell_range(cy, span, grid_f[1], grid_f[3], ny)
-    z0, z1 = _cell_range(cz, span, grid_f[2], grid_f[3], nz)
+    nx, ny = grid_i[0], grid_i[1]
+    x0, x1, y0, y1, z0, z1 = _cell_box(cx, cy, cz, radius + reach, grid_f, grid_i)
     for z in range(z0, z1 + 1):
         for y in range(y0, y1 + 1):
             for x in range(x0, x1 + 1):
