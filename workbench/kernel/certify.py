@@ -148,37 +148,16 @@ def _state_collides(
 ) -> bool:  # fmt: skip
     """A placed state (its clearances `clear`, exact ones so far in `exact`, NaN unknown)
     collides on the true shapes."""
-    touching = False
-    for i in range(clear.shape[0]):
-        if clear[i] <= 0.0:
-            touching = True
-            break
-    if not touching:
-        return False
     # An inner sphere touches (the true shape does too) only in an entry whose spheres do:
     # same centres, smaller radii, the same bound spheres.
     for i in range(clear.shape[0]):
-        if clear[i] <= 0.0 and (
-            entry_clearance(
-                i,
-                sph_inner,
-                link_i,
-                link_bound,
-                self_pairs,
-                obs,
-                grid_f,
-                grid_i,
-                cell_start,
-                cell_items,
-                global_items,
-                stamp,
-                params,
-                exempt,
-                centres,
-                bounds,
-            )  # fmt: skip
-            <= 0.0
-        ):
+        if clear[i] > 0.0:
+            continue
+        inner = entry_clearance(
+            i, sph_inner, link_i, link_bound, self_pairs, obs, grid_f, grid_i, cell_start,
+            cell_items, global_items, stamp, params, exempt, centres, bounds,
+        )  # fmt: skip
+        if inner <= 0.0:
             return True
     for i in range(clear.shape[0]):
         if clear[i] <= 0.0:
