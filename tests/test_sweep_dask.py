@@ -67,6 +67,15 @@ def serial_table(tmp_path_factory):
     return _deterministic(rows)
 
 
+def test_the_workers_keep_the_allocator_s_adaptive_mmap_threshold(cluster):
+    # Dask would set MALLOC_TRIM_THRESHOLD_ in every worker (glibc then maps each large
+    # array anew); the executor unsets it, so workers see this process's own value.
+    mine = os.environ.get("MALLOC_TRIM_THRESHOLD_")
+    seen = cluster.client.run(lambda: os.environ.get("MALLOC_TRIM_THRESHOLD_"))
+    assert len(seen) == 2
+    assert set(seen.values()) == {mine}
+
+
 def test_two_workers_give_the_serial_table(cluster, serial_table, tmp_path):
     outcome = sweep(_config(tmp_path), cluster, progress=False)
     assert outcome.counts.written == len(serial_table)

@@ -74,6 +74,7 @@ class Executor:
     def __enter__(self) -> Executor:
         if self.inline:
             return self
+        import dask
         from dask.distributed import Client, LocalCluster
 
         if not logging.getLogger().isEnabledFor(logging.DEBUG):
@@ -82,7 +83,12 @@ class Executor:
             logging.getLogger("distributed").setLevel(logging.WARNING)
         if self.scheduler is not None:
             self.client = Client(self.scheduler)
-        else:
+            return self
+        # Dask sets MALLOC_TRIM_THRESHOLD_ in its workers, which turns off glibc's adaptive
+        # mmap threshold: every camera frame's arrays are then mapped and faulted in anew
+        # (a quarter of a harvest's CPU time went to the kernel). Unset, the workers keep
+        # the allocator every other process here has.
+        with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}):
             self._cluster = LocalCluster(
                 n_workers=self.workers or default_workers(),
                 threads_per_worker=1,  # planning holds the GIL: one run per process
@@ -95,7 +101,7 @@ class Executor:
                 worker_dashboard_address=None,
                 silence_logs=logging.ERROR,
             )
-            self.client = Client(self._cluster)
+        self.client = Client(self._cluster)
         return self
 
     def __exit__(self, *exc: object) -> None:
