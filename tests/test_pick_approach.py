@@ -87,7 +87,14 @@ def test_a_failed_last_resort_leaves_the_sequence_its_own_candidate():
 def test_dense_seed_11_plans_to_the_line_of_sight_after_the_shell_x_end_exhausts_its_share():
     # Before: the shell's X_end used a third of the budget without reaching it, the shell gave
     # no other X_end, and the rest of the budget went unused (planning_failed). Now the
-    # line-of-sight X_end gets the rest: two tries, the second planned.
-    out = pick(random_scene(11, family="dense"), method="vs-irrt", seed=11)
+    # line-of-sight X_end gets the rest: two tries, the second planned. (Round 5's schedule,
+    # three candidates sharing the budget evenly, is the one where this happened.)
+    out = pick(
+        random_scene(11, family="dense"),
+        method="vs-irrt",
+        seed=11,
+        endpoint_tries=3,
+        try_growth=1,
+    )
     assert out.plan is not None and out.plan.success
     assert out.plan.stats["endpoint_tries"] == 2

@@ -64,7 +64,7 @@ def test_a_bidirectional_planner_has_a_start_tree_and_a_goal_tree(scene_file, ca
 
 
 def test_collided_samples_are_the_runs_colliding_samples(scene_file, capsys):
-    doc = plan_json(capsys, scene_file, "--tree")
+    doc = plan_json(capsys, scene_file, "--tree", "--param", "endpoint_tries=1")
     assert doc["stats"]["endpoint_tries"] == 1  # one try: the tree is the whole run's
     assert len(doc["tree"]["collided"]) == doc["stats"]["collided_samples"]
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -37,7 +38,14 @@ from workbench.world.arm import DEFAULT_RESOLUTION, ArmWorld
 RESULT_FORMAT = "vsirrt-result/1"
 WORLDS = ("true", "perceived")
 # --param keys that belong to the pipeline rather than to the planner's options.
-ENDPOINT_KEYS = ("orientation", "fov", "shell_ratio", "max_attempts", "endpoint_tries")
+ENDPOINT_KEYS = (
+    "orientation",
+    "fov",
+    "shell_ratio",
+    "max_attempts",
+    "endpoint_tries",
+    "try_growth",
+)
 SMOOTHING_KEYS = ("shortcut", "shortcut_direct", "bspline", "max_repairs")
 TIMING_KEYS = ("speed_factor", "acceleration_limit")
 PIPELINE_KEYS = ("resolution", "voxel", "checker")
@@ -235,6 +243,7 @@ class Problem:
 
     endpoints: the X_end candidates (`endpoints[0]` is `endpoint`); `solve` moves on to the
     next one, up to `endpoint_tries` in all, when the planner exhausts its share of the budget.
+    try_growth: each try's share is this many times the one before (1: an even split).
     """
 
     scene: Scene
@@ -246,6 +255,7 @@ class Problem:
     endpoint_time_s: float
     endpoints: EndpointSequence | None = None
     endpoint_tries: int = 1
+    try_growth: float = 1.0
 
     @property
     def goal(self) -> np.ndarray | None:
@@ -287,6 +297,7 @@ def make_problem(
         endpoint_time_s=time.perf_counter() - t0,
         endpoints=endpoints,
         endpoint_tries=endpoint_options.endpoint_tries,
+        try_growth=endpoint_options.try_growth,
     )
 
 
@@ -366,11 +377,20 @@ def solve(
 
     [decision] X_end is a random sample (algorithm.md 4), and a few samples land where no path
     reaches them within the budget (a pocket of branches around the camera, or a component
-    the start cannot reach at all). The planner's budget is therefore split evenly among up
-    to `problem.endpoint_tries` candidates: when a try ends with its share exhausted, the
-    next candidate gets the rest. Each try is the planner's own unmodified run; the whole
+    the start cannot reach at all). The planner's budget is therefore shared among up to
+    `problem.endpoint_tries` candidates: when a try ends with its share exhausted, the next
+    candidate gets the next share. Each try is the planner's own unmodified run; the whole
     run never spends more than the planner's budget. `endpoint_tries=1` gives one X_end the
     whole budget.
+
+    [decision] round 6: the shares grow geometrically (`problem.try_growth`; by default 16
+    candidates and growth 1.25, so 145, 182, 227, ... 4113 of IRRT's 20 000 iterations)
+    instead of an even split over 3. Sampling planners' times to a first solution are
+    heavy-tailed, and giving up on a candidate early cuts the tail (Wedge & Branicky 2008,
+    "On heavy-tailed runtimes and restarts in rapidly-exploring random trees"); the growing
+    shares keep most of the budget for a goal that needs it. On the orchard problems of seeds
+    0-199 IRRT's samples fell from 164 k to 27 k in all (p90 1993 -> 315, worst 13 926 ->
+    979), every problem still solved; on 60 dense ones 84 k -> 7.6 k (README "Decisions").
     """
     checker, start = problem.world, problem.start
     echo = {
@@ -434,6 +454,16 @@ def checker_stats(world) -> dict[str, Any]:
     }
 
 
+def try_share(left: int, tries_left: int, growth: float) -> int:
+    """The next try's share of `left`, rounded up, when the shares of the `tries_left` tries
+    still to come grow by `growth` from one to the next: left / (1 + g + ... + g^(n-1)).
+    growth 1 is the even split, in integers: ceil(left / n)."""
+    if growth == 1.0:
+        return -(-left // tries_left)
+    fraction = (growth - 1.0) / (growth**tries_left - 1.0)  # exactly 1 for the last try
+    return min(left, math.ceil(left * fraction))
+
+
 class _Tries:
     """The planner's runs on successive X_end candidates (see `solve`), with their totals."""
 
@@ -455,6 +485,7 @@ class _Tries:
         self.planning_time = 0.0
         self.endpoint_time = problem.endpoint_time_s
         self.endpoint_attempts = 0
+        self.growth = problem.try_growth
 
     def run(self, planner: str, rng: np.random.Generator, callback_every: int):
         problem = self.problem
@@ -488,14 +519,14 @@ class _Tries:
         return raw, endpoint
 
     def _share(self, tries_left: int, elapsed_s: float) -> planners.PlannerOptions | None:
-        """The next try's options: an even share (rounded up) of what is left of each budget."""
+        """The next try's options: its share (rounded up) of what is left of each budget."""
         o = self.options
-        iterations = -(-(o.max_iterations - self.iterations) // tries_left)
+        iterations = try_share(o.max_iterations - self.iterations, tries_left, self.growth)
         if iterations < 1:
             return None
         change: dict[str, Any] = {"max_iterations": iterations}
         if o.max_samples is not None:
-            samples = -(-(o.max_samples - self.samples) // tries_left)
+            samples = try_share(o.max_samples - self.samples, tries_left, self.growth)
             if samples < 1:
                 return None
             change["max_samples"] = samples

@@ -7,6 +7,7 @@ configuration by closed-form IK: the goal the planner drives to before servoing 
 from __future__ import annotations
 
 import enum
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -22,6 +23,14 @@ class EndpointStatus(enum.Enum):
     GOAL_IN_COLLISION = "goal_in_collision"  # some have, but every solution collides
 
 
+def check_try_growth(value: object) -> float:
+    """`try_growth`: a finite number >= 1 (raises ValueError naming it)."""
+    ok = isinstance(value, int | float) and not isinstance(value, bool)
+    if not (ok and math.isfinite(value) and value >= 1.0):
+        raise ValueError(f"try_growth: {value!r} must be a finite number >= 1")
+    return float(value)
+
+
 @dataclass(frozen=True, kw_only=True)
 class EndpointOptions:
     """orientation: "look-at" (optical axis through the fruit centre, random roll; accepted at
@@ -30,7 +39,8 @@ class EndpointOptions:
     (eqs. 12-14 with the paper's 69 x 42 degree field of view, for comparison).
     shell_ratio: R_max / R_min (1.5 in the paper). max_attempts: shell positions tried.
     endpoint_tries: X_end candidates the pipeline tries in turn when the planner exhausts its
-    share of the budget (the budget is split evenly among them; see `workbench.api.solve`).
+    share of the budget. try_growth: each try's share is this many times the one before
+    (1 splits the budget evenly, as round 5 did); see `workbench.api.solve`.
     """
 
     orientation: str = "look-at"
@@ -39,7 +49,8 @@ class EndpointOptions:
     max_attempts: int = 300
     orientation_tries: int = 2000
     paper_fov_deg: tuple[float, float] = (69.0, 42.0)
-    endpoint_tries: int = 3
+    endpoint_tries: int = 16
+    try_growth: float = 1.25
 
     def __post_init__(self) -> None:
         if self.orientation not in ("look-at", "paper"):
@@ -56,6 +67,7 @@ class EndpointOptions:
             )
         if not (isinstance(self.endpoint_tries, int) and self.endpoint_tries >= 1):
             raise ValueError(f"endpoint_tries: {self.endpoint_tries!r} must be an integer >= 1")
+        check_try_growth(self.try_growth)
 
 
 @dataclass(frozen=True, kw_only=True)

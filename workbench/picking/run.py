@@ -91,7 +91,7 @@ class PickOptions:
     world: str = "true"
     margin: float = 0.005
     self_margin: float = 0.003
-    endpoint_tries: int = 3
+    endpoint_tries: int = EndpointOptions.endpoint_tries
     slide_margin: float = 0.002
     success_tol_m: float = 0.01
     approach_speed: float = 0.05
@@ -347,6 +347,7 @@ def _pick(
         endpoint_time_s=time.perf_counter() - t0,
         endpoints=endpoints,
         endpoint_tries=tries,
+        try_growth=endpoint_options.try_growth,
     )
     plan = solve(
         problem, planner, planner_options, smoothing, rng, timing=timing, seed=seed, params=params
