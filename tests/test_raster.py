@@ -16,6 +16,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from workbench.kernel import raster
 from workbench.perception.camera import RGBDCamera, look_at
 from workbench.perception.detect import detect_fruit
 from workbench.robot import CAMERA, UR3
@@ -166,3 +167,40 @@ def test_servo_trajectory_is_the_same_with_the_reference_renderer(robot):
     assert new.frames == ref.frames
     np.testing.assert_array_equal(new.history.q, ref.history.q)
     np.testing.assert_array_equal(new.history.uv, ref.history.uv)
+
+
+def _cast_frame(camera: RGBDCamera, scene: Scene, oMc: np.ndarray, threads: int):
+    c, o = camera.camera, camera.options
+    prims, crops = camera._pack(scene, np.asarray(oMc, dtype=float), None)
+    return raster.cast(
+        prims, crops, camera._xs, camera._ys, (c.fx, c.fy, c.cx, c.cy), o.ambient,
+        o.background_bgr, depth_range=(c.d_min, c.d_max), threads=threads,
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize("threads", [2, 3])
+def test_frames_cast_by_several_threads_are_the_serial_frames(robot, threads):
+    scene = random_scene(3)
+    camera = RGBDCamera(scene.intrinsics)
+    for oMc in poses_towards_the_fruit(scene, robot):
+        serial = _cast_frame(camera, scene, oMc, 1)
+        shared = _cast_frame(camera, scene, oMc, threads)
+        np.testing.assert_array_equal(shared.zbuf, serial.zbuf)
+        np.testing.assert_array_equal(shared.color, serial.color)
+        np.testing.assert_array_equal(shared.labels, serial.labels)
+        assert shared.n_valid == serial.n_valid
+
+
+def test_a_frame_that_finds_the_thread_pool_busy_is_cast_by_its_own_thread(robot, monkeypatch):
+    scene = random_scene(3)
+    camera = RGBDCamera(scene.intrinsics)
+    oMc = poses_towards_the_fruit(scene, robot)[1]
+    expected = _cast_frame(camera, scene, oMc, 1)
+
+    def busy(*args):
+        raise AssertionError("the thread pool was entered while another frame held it")
+
+    monkeypatch.setattr(raster, "_cast_threads", busy)
+    with raster._THREAD_POOL:
+        got = _cast_frame(camera, scene, oMc, 2)
+    np.testing.assert_array_equal(got.color, expected.color)

@@ -76,6 +76,12 @@ def test_the_workers_keep_the_allocator_s_adaptive_mmap_threshold(cluster):
     assert set(seen.values()) == {mine}
 
 
+def test_each_worker_renders_with_its_share_of_the_cores(cluster):
+    # two workers: each gets half the cores for numba's threads (NUMBA_NUM_THREADS)
+    seen = cluster.client.run(lambda: __import__("numba").get_num_threads())
+    assert set(seen.values()) == {max(1, (os.cpu_count() or 1) // 2)}
+
+
 def test_two_workers_give_the_serial_table(cluster, serial_table, tmp_path):
     outcome = sweep(_config(tmp_path), cluster, progress=False)
     assert outcome.counts.written == len(serial_table)

@@ -28,6 +28,7 @@ Every row also carries its kind, label and shade colour (BGR, float32 values).
 
 from __future__ import annotations
 
+import threading
 from typing import NamedTuple
 
 import numba
@@ -41,6 +42,7 @@ KIND, LABEL, BGR = 0, 1, 2
 P = 5
 PRIM_COLUMNS = P + 21
 _EPS = 1e-9
+_THREAD_POOL = threading.Lock()  # held while a frame is cast by numba's threads
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -227,18 +229,17 @@ def _lam_capsule(prim, inv_r, inv_baba, dx, dy, t, inv_len):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _cast(prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, color, labels, dz):
-    # Row by row, the primitives in order: each kind's row pass computes the hit and its
+def _cast_rows(prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, color, labels,
+               dz, shades, names, first, stride):  # fmt: skip
+    # Rows first, first + stride, ... : each kind's row pass computes the hit and its
     # Lambert factor over the span in straight-line code that the compiler vectorises (the
     # divisions and square roots are most of a pixel's cost), then the z-test keeps the
     # nearest t, its Lambert factor and its primitive (a strict test: per pixel the order,
     # hence the winner of a tie, is the reference's). Colour and label are written once per
-    # pixel at the end of the row, from the winner. Returns the number of pixels whose z
-    # lies in `dz` = (d_min, d_max) (the depth noise draws one normal per such pixel).
+    # pixel at the end of the row, from the winner. Returns the number of these rows' pixels
+    # whose z lies in `dz` = (d_min, d_max) (the depth noise draws one normal per such pixel).
     # [decision] no occlusion culling: casting the nearest primitives first and skipping
     # the runs they hide cost more in the scans than it saved (measured on servo frames).
-    # Serial on purpose: the workbench runs two trials at once on two cores, and threads
-    # that wait for each other fare badly on a busy machine.
     H, W = zbuf.shape
     trow = np.empty(W)
     lrow = np.empty(W)
@@ -246,16 +247,9 @@ def _cast(prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, colo
     win = np.empty(W, dtype=np.int32)
     odd = np.zeros(W, dtype=np.bool_)
     n = prims.shape[0]
-    # the shade colour and label of each primitive, index 0 the background
-    shades = np.empty((n + 1, 3), dtype=np.float32)
-    names = np.zeros(n + 1, dtype=np.int32)
-    for i in range(n):
-        for ch in range(3):
-            shades[i + 1, ch] = np.float32(prims[i, BGR + ch])
-        names[i + 1] = np.int32(prims[i, LABEL])
     d_min, d_max = dz
     valid = 0
-    for row in range(H):
+    for row in range(first, H, stride):
         zrow, crow, labrow = zbuf[row], color[row], labels[row]
         zrow[:] = np.inf
         win[:] = 0
@@ -292,6 +286,45 @@ def _cast(prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, colo
             crow[col, 0] = np.uint8(shade * shades[k, 0] + np.float32(0.5))
             crow[col, 1] = np.uint8(shade * shades[k, 1] + np.float32(0.5))
             crow[col, 2] = np.uint8(shade * shades[k, 2] + np.float32(0.5))
+    return valid
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _shades(prims):
+    # the shade colour and label of each primitive, index 0 the background
+    n = prims.shape[0]
+    shades = np.empty((n + 1, 3), dtype=np.float32)
+    names = np.zeros(n + 1, dtype=np.int32)
+    for i in range(n):
+        for ch in range(3):
+            shades[i + 1, ch] = np.float32(prims[i, BGR + ch])
+        names[i + 1] = np.int32(prims[i, LABEL])
+    return shades, names
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _cast(prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, color, labels, dz):
+    # every row in one thread: the two trials a benchmark runs at once on two cores would
+    # only wait for each other's threads
+    shades, names = _shades(prims)
+    return _cast_rows(
+        prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, color, labels, dz,
+        shades, names, 0, 1,
+    )  # fmt: skip
+
+
+@numba.njit(cache=True, error_model="numpy", parallel=True)
+def _cast_threads(prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, color,
+                  labels, dz, threads):  # fmt: skip
+    # the rows dealt out in turn to `threads` threads (interleaved, so that a fruit filling
+    # half the image is shared too); each pixel is computed by the same code as in `_cast`
+    shades, names = _shades(prims)
+    valid = 0
+    for t in numba.prange(threads):
+        valid += _cast_rows(
+            prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, color, labels,
+            dz, shades, names, t, threads,
+        )  # fmt: skip
     return valid
 
 
@@ -467,12 +500,15 @@ def cast(
     inv_len: np.ndarray | None = None,
     *,
     depth_range: tuple[float, float] = (0.0, np.inf),
+    threads: int | None = None,
 ) -> Cast:
     """Cast packed primitives `prims` (n, PRIM_COLUMNS) over their pixel `crops` (n, 4)
     (row0, row1, col0, col1). `xs` (W,), `ys` (H,): the normalised ray coordinates of the
     pixel columns and rows; `intrinsics` (fx, fy, cx, cy); `ambient`: the unlit share of a
     colour; `inv_len` (H, W): `inverse_ray_lengths(xs, ys)`, computed here when not given;
-    `depth_range` (d_min, d_max) m: the z range `Cast.n_valid` counts."""
+    `depth_range` (d_min, d_max) m: the z range `Cast.n_valid` counts. `threads`: the rows are
+    dealt out to that many of numba's threads (None: `numba.get_num_threads()`, which
+    NUMBA_NUM_THREADS sets; 1: this thread alone); the pixels are the same either way."""
     if inv_len is None:
         inv_len = inverse_ray_lengths(xs, ys)
     prims = np.ascontiguousarray(prims, dtype=np.float64).reshape(-1, PRIM_COLUMNS)
@@ -488,9 +524,17 @@ def cast(
     inv_len = np.ascontiguousarray(inv_len, dtype=np.float64)
     diffuse = float(1.0 - ambient)
     dz = (float(depth_range[0]), float(depth_range[1]))
-    n_valid = _cast(
-        prims, spans, xs, ys, xs32, inv_len, float(ambient), diffuse, bgr, zbuf, color, labels, dz
-    )
+    args = (prims, spans, xs, ys, xs32, inv_len, float(ambient), diffuse, bgr, zbuf, color, labels)
+    threads = numba.get_num_threads() if threads is None else int(threads)
+    # numba's default thread pool (workqueue) takes one parallel call at a time: a frame that
+    # finds it busy (another thread of this process rendering) is cast serially instead
+    if threads > 1 and _THREAD_POOL.acquire(blocking=False):
+        try:
+            n_valid = _cast_threads(*args, dz, threads)
+        finally:
+            _THREAD_POOL.release()
+    else:
+        n_valid = _cast(*args, dz)
     return Cast(zbuf, color, labels, int(n_valid))
 
 

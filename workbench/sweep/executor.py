@@ -44,6 +44,11 @@ def default_workers() -> int:
     return max(1, os.cpu_count() or 1)
 
 
+def worker_threads(workers: int) -> int:
+    """numba threads for each of `workers` worker processes: the cores shared among them."""
+    return max(1, (os.cpu_count() or 1) // workers)
+
+
 def _run_batch(fn: Callable[[T], R], items: Sequence[T]) -> list[R]:
     return [fn(item) for item in items]
 
@@ -87,10 +92,18 @@ class Executor:
         # Dask sets MALLOC_TRIM_THRESHOLD_ in its workers, which turns off glibc's adaptive
         # mmap threshold: every camera frame's arrays are then mapped and faulted in anew
         # (a quarter of a harvest's CPU time went to the kernel). Unset, the workers keep
-        # the allocator every other process here has.
-        with dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}):
+        # the allocator every other process here has. Each worker's renderer gets its share
+        # of the cores (numba's threads), so that the workers do not wait for each other.
+        n_workers = self.workers or default_workers()
+        environ = "distributed.nanny.pre-spawn-environ"
+        with dask.config.set(
+            {
+                f"{environ}.MALLOC_TRIM_THRESHOLD_": None,
+                f"{environ}.NUMBA_NUM_THREADS": str(worker_threads(n_workers)),
+            }
+        ):
             self._cluster = LocalCluster(
-                n_workers=self.workers or default_workers(),
+                n_workers=n_workers,
                 threads_per_worker=1,  # planning holds the GIL: one run per process
                 processes=True,
                 host=LOOPBACK,
