@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from workbench.kernel import silhouette
 from workbench.scene.model import Camera
 
 
@@ -107,9 +108,10 @@ def red_mask(color: np.ndarray, options: DetectOptions) -> np.ndarray:
     return cv2.bitwise_or(lo, hi)
 
 
-def _edges(blob: np.ndarray, depth: np.ndarray, margin: float):
+def _edges_reference(blob: np.ndarray, depth: np.ndarray, margin: float):
     """Sub-pixel silhouette points (n, 2) (u, v) at the midpoints between inside and outside
-    pixels, and a flag (n,) for those on an occlusion boundary."""
+    pixels, and a flag (n,) for those on an occlusion boundary. The numpy reference of the
+    compiled `workbench.kernel.silhouette.silhouette_edges` that `detect_fruit` uses."""
     pts, occ = [], []
     for axis in (1, 0):  # horizontal neighbours, then vertical
         a = blob[:, :-1] if axis == 1 else blob[:-1, :]
@@ -181,7 +183,7 @@ def detect_fruit(
     # Holes (an occluder inside the outline) stay holes: their edges are occlusion boundaries.
     blob = (filled > 0) & (mask[y0:y1, x0:x1] > 0)
     z = depth[y0:y1, x0:x1].astype(np.float64)
-    pts, occluded = _edges(blob, z, opt.occlusion_margin_m)
+    pts, occluded = silhouette.silhouette_edges(blob, z, float(opt.occlusion_margin_m))
     pts += (x0 + col0, y0 + row0)
     good = pts[~occluded]
     occ_frac = float(occluded.mean()) if len(occluded) else 0.0
@@ -200,7 +202,7 @@ def detect_fruit(
     uv = np.array([camera.fx * c[0] / c[2] + camera.cx, camera.fy * c[1] / c[2] + camera.cy])
 
     # Depth from the disc's core: pixels within core_fraction * alpha of the centre ray.
-    rows, cols = np.nonzero(blob & (z > 0))
+    rows, cols = silhouette.pixels_with_depth(blob, z)
     center_cam = depth_m = None
     if rows.size:
         s = _rays(np.column_stack([cols + x0 + col0, rows + y0 + row0]).astype(np.float64), camera)
