@@ -27,7 +27,7 @@ def test_a_blocked_final_slide_is_reported_as_approach_blocked_without_contact(d
     # No free slide in the known scene (free_slide answers None): nothing after the servo is
     # committed, so the trajectory ends where the servo converged.
     monkeypatch.setattr(run, "free_slide", lambda *args, **kwargs: None)
-    out = pick(demo, method="vs-irrt", seed=1, options=PickOptions(errors=NO_ERRORS))
+    out = pick(demo, method="vs-irrt", seed=1, options=PickOptions(errors=NO_ERRORS, replans=0))
     assert out.failure == PickFailure.APPROACH_BLOCKED.value == "approach_blocked"
     assert not out.success and not out.collided
     assert out.servo is not None and out.servo.success
@@ -98,3 +98,31 @@ def test_dense_seed_11_plans_to_the_line_of_sight_after_the_shell_x_end_exhausts
     )
     assert out.plan is not None and out.plan.success
     assert out.plan.stats["endpoint_tries"] == 2
+
+
+def test_a_pick_whose_every_slide_is_blocked_plans_again_and_picks_from_another_x_end():
+    # Dense seed 17: after the servo no slide (turns included) keeps 2 mm from the known
+    # neighbours, so round 5 failed it (approach_blocked). Planning again from there to an
+    # X_end with a free slide at the centre the servo saw, and servoing again, picks it.
+    out = pick(random_scene(17, family="dense"), method="vs-irrt", seed=17)
+    assert out.success and not out.collided
+    assert out.replans == 1
+    assert out.to_json()["pick"]["replans"] == 1
+    # the trajectory's clock runs on through both plans and servos
+    assert np.all(np.diff(out.trajectory[:, 0]) >= 0)
+
+
+def test_without_replans_the_same_pick_ends_approach_blocked():
+    out = pick(
+        random_scene(17, family="dense"),
+        method="vs-irrt",
+        seed=17,
+        options=PickOptions(replans=0),
+    )
+    assert out.failure == PickFailure.APPROACH_BLOCKED.value
+    assert out.replans == 0 and not out.collided
+
+
+def test_a_negative_replans_names_the_option():
+    with pytest.raises(ValueError, match="replans"):
+        PickOptions(replans=-1)

@@ -85,7 +85,9 @@ class PickOptions:
     final TCP error for a successful pick. approach_speed: open-loop approach speed (m/s).
     servo: the loop's options (d_bar is set where the fruit still fits the image); by default
     it renders only the fruit's neighbourhood after the first frame, which gives the same
-    trajectory several times faster.
+    trajectory several times faster. replans: how many times `vs-irrt` plans again, from
+    where the servo left the arm to another X_end chosen around the centre the servo saw,
+    when every final slide is blocked (then servos and slides again).
     """
 
     world: str = "true"
@@ -99,12 +101,17 @@ class PickOptions:
     resolution: float = DEFAULT_RESOLUTION
     errors: ErrorModel = field(default_factory=ErrorModel)
     servo: LoopOptions = field(default_factory=lambda: LoopOptions(roi_margin=1.0))
+    replans: int = 1
 
     def __post_init__(self) -> None:
         if self.world not in ("perceived", "true"):
             raise ValueError(f"world: {self.world!r} is not one of 'perceived', 'true'")
         if not (isinstance(self.endpoint_tries, int) and self.endpoint_tries >= 1):
             raise ValueError(f"endpoint_tries: {self.endpoint_tries!r} must be an integer >= 1")
+        if not (isinstance(self.replans, int) and not isinstance(self.replans, bool)):
+            raise ValueError(f"replans: {self.replans!r} must be an integer >= 0")
+        if self.replans < 0:
+            raise ValueError(f"replans: {self.replans!r} must be an integer >= 0")
         for name in ("margin", "self_margin", "slide_margin"):
             value = getattr(self, name)
             if not (isinstance(value, int | float) and value >= 0):
@@ -119,7 +126,9 @@ class PickOptions:
 class PickResult:
     """success; failure (a PickFailure value or None); final_error_m: true TCP to true fruit
     centre; estimate_error_m: estimated to true fruit centre; trajectory (k, 7): t, q as
-    commanded; plan: the planning run (None if it never started); servo: the loop's result."""
+    commanded; plan: the planning run (None if it never started); servo: the loop's result
+    (the last servo's, after a re-plan); replans: the plans made after the first (vs-irrt,
+    when every final slide was blocked)."""
 
     method: str
     seed: int
@@ -135,6 +144,7 @@ class PickResult:
     trajectory: np.ndarray
     plan: PlanResult | None
     servo: ServoResult | None = None
+    replans: int = 0
     perception: Perception | None = field(default=None, repr=False)
     errors: ErrorSample | None = field(default=None, repr=False)
 
@@ -156,6 +166,7 @@ class PickResult:
             "execution_time_s": self.execution_time_s,
             "servo_time_s": self.servo_time_s,
             "servo_status": None if self.servo is None else self.servo.status.value,
+            "replans": self.replans,
             "trajectory": np.asarray(self.trajectory).tolist(),
         }
         return doc
@@ -264,15 +275,22 @@ def _pick(
         corridor = corridor.with_octree(seen.points_world[keep], voxel=opt.voxel)
         slide_world = slide_world.with_octree(seen.points_world[keep], voxel=opt.voxel)
 
-    def approachable_in(free_world):
+    def approachable_in(free_world, center=seen.fruit_center):
         def approachable(q: np.ndarray) -> bool:
-            line = cartesian_approach(robot, q, seen.fruit_center, d_bar)
+            line = cartesian_approach(robot, q, center, d_bar)
             return line is not None and all(
                 free_world.is_motion_valid(a, b)
                 for a, b in zip(np.vstack([q, line])[:-1], line, strict=True)
             )
 
         return approachable
+
+    def slide_from(center):
+        # X_end from which some final slide (turns included: free_slide) is free
+        def slides(q: np.ndarray) -> bool:
+            return free_slide(robot, q, center, d_bar, slide_world.is_motion_valid) is not None
+
+        return slides
 
     # 2-3. X_end around the estimated centre, then plan, shorten, smooth, time. A planner
     # that exhausts its share of the budget gets a fresh X_end (another sample of the shell),
@@ -352,8 +370,9 @@ def _pick(
     plan = solve(
         problem, planner, planner_options, smoothing, rng, timing=timing, seed=seed, params=params
     )
-    planning_time = plan.stats.get("planning_time_s", 0.0) + plan.stats.get("smoothing_time_s", 0.0)
-    trial = replace(trial, plan=plan, planning_time=planning_time, perception=seen, errors=errors)
+    trial = replace(
+        trial, plan=plan, planning_time=_plan_seconds(plan), perception=seen, errors=errors
+    )
     if not plan.success:
         return trial.failed(PickFailure.PLANNING_FAILED)
 
@@ -378,60 +397,112 @@ def _pick(
         # servo's unplanned path can pass nearer a neighbour than the joint error allows. A
         # step the guard refuses is not taken; the servo stops there (BLOCKED) and the final
         # slide, checked as below, starts from where it stopped.
-        phase("servo")
-        result = servo(
-            arm,
-            scene,
-            q_end,
-            loop,
-            is_valid=lambda q: judge.is_state_valid(arm.true_q(q)),
-            guard=corridor.is_state_valid,
-            rng=noise_rng,
-            progress=None if progress is None else phase.servo_frame,
-        )
-        servo_rows = _timed(result.history.q, result.history.t, trajectory[-1, 0])
-        full = np.vstack([trajectory, servo_rows]) if len(servo_rows) else trajectory
         status_failure = {
             ServoStatus.TIMEOUT: PickFailure.SERVO_TIMEOUT,
             ServoStatus.COLLISION: PickFailure.COLLISION,
             ServoStatus.FRUIT_LOST: PickFailure.FRUIT_LOST,
         }
-        believed_center = _seen_center(robot, scene.intrinsics, result.history)
-        if result.status is ServoStatus.BLOCKED and believed_center is None:
-            return trial.failed(
-                PickFailure.FRUIT_LOST, execution=full, servo=result, servo_time=result.time_s
+        executed, x_end_q, servo_time = trajectory, q_end, 0.0
+        for attempt in range(opt.replans + 1):
+            phase("servo")
+            result = servo(
+                arm,
+                scene,
+                executed[-1, 1:],
+                loop,
+                is_valid=lambda q: judge.is_state_valid(arm.true_q(q)),
+                guard=corridor.is_state_valid,
+                rng=noise_rng,
+                progress=None if progress is None else phase.servo_frame,
             )
-        if result.status not in (ServoStatus.CONVERGED, ServoStatus.BLOCKED):
-            return trial.failed(
-                status_failure[result.status],
-                collided=result.status is ServoStatus.COLLISION,
-                execution=full,
-                servo=result,
-                servo_time=result.time_s,
+            servo_time += result.time_s
+            servo_rows = _timed(result.history.q, result.history.t, executed[-1, 0])
+            full = np.vstack([executed, servo_rows]) if len(servo_rows) else executed
+            believed_center = _seen_center(robot, scene.intrinsics, result.history)
+            if result.status is ServoStatus.BLOCKED and believed_center is None:
+                return trial.failed(
+                    PickFailure.FRUIT_LOST, execution=full, servo=result, servo_time=servo_time
+                )
+            if result.status not in (ServoStatus.CONVERGED, ServoStatus.BLOCKED):
+                return trial.failed(
+                    status_failure[result.status],
+                    collided=result.status is ServoStatus.COLLISION,
+                    execution=full,
+                    servo=result,
+                    servo_time=servo_time,
+                )
+            phase("approach")
+            # [decision] issue-13: in a dense cluster the straight slide from where the servo
+            # converged (or stopped) can brush a neighbour. It is checked against the known
+            # scene (the scene's obstacles without the target, at `slide_margin`) before it is
+            # committed; if blocked, the camera first orbits the fruit (kept centred) to
+            # another line of approach with a free slide.
+            final = free_slide(
+                robot,
+                result.q,
+                believed_center,
+                d_bar,
+                slide_world.is_motion_valid,
+                lines=(robot.frame_position(x_end_q, CAMERA),),
             )
-        phase("approach")
-        # [decision] issue-13: in a dense cluster the straight slide from where the servo
-        # converged (or stopped) can brush a neighbour. It is checked against the known scene (the
-        # scene's obstacles without the target, at `slide_margin`)
-        # before it is committed; if blocked, the camera first orbits the fruit (kept centred) to
-        # another line of approach with a free slide; if none is found, the pick fails
-        # without contact.
-        x_end_camera = robot.frame_position(q_end, CAMERA)
-        final = free_slide(
-            robot,
-            result.q,
-            believed_center,
-            d_bar,
-            slide_world.is_motion_valid,
-            lines=(x_end_camera,),
-        )
-        if final is None:
-            return trial.failed(PickFailure.APPROACH_BLOCKED, execution=full, servo=result)
+            if final is not None:
+                break
+            if attempt == opt.replans:
+                return trial.failed(
+                    PickFailure.APPROACH_BLOCKED,
+                    execution=full,
+                    servo=result,
+                    servo_time=servo_time,
+                )
+            # [decision] round 6: no slide is free from here, so plan again, from where the
+            # servo left the arm to another X_end around the centre it saw (its corridor free
+            # at that centre), execute that path and servo again.
+            phase("plan")
+            again = _replan(
+                robot,
+                estimated.with_target(tuple(believed_center)),
+                result.q,
+                world_type,
+                opt,
+                rng,
+                endpoint_options,
+                (
+                    approachable_in(corridor, believed_center),
+                    approachable_in(slide_world, believed_center),
+                    slide_from(believed_center),
+                ),
+                (planner, planner_options, smoothing, timing, seed, params),
+            )
+            trial = replace(
+                trial,
+                planning_time=trial.planning_time + _plan_seconds(again),
+                replans=trial.replans + 1,
+            )
+            if not again.success:
+                return trial.failed(
+                    PickFailure.APPROACH_BLOCKED,
+                    execution=full,
+                    servo=result,
+                    servo_time=servo_time,
+                )
+            phase("execute")
+            leg = again.trajectory.copy()
+            leg[:, 0] += full[-1, 0]
+            full = np.vstack([full, leg[1:]])
+            if not trial.executes_freely(leg[:, 1:]):
+                return trial.failed(
+                    PickFailure.COLLISION,
+                    collided=True,
+                    execution=full,
+                    servo=result,
+                    servo_time=servo_time,
+                )
+            executed, x_end_q = full, leg[-1, 1:]
         steps = _camera_step_times(robot, np.vstack([result.q, final]), opt.approach_speed)
         duration = float(steps.sum())
         times = full[-1, 0] + np.cumsum(steps)
         full = np.vstack([full, np.column_stack([times, final])])
-        servo_time = result.time_s + duration
+        servo_time += duration
         if not trial.executes_freely(np.vstack([result.q, final])):
             return trial.failed(
                 PickFailure.COLLISION,
@@ -460,6 +531,50 @@ def _pick(
             PickFailure.COLLISION, collided=True, execution=full, servo_time=duration
         )
     return trial.judged(approach[-1], full, servo_time=duration)
+
+
+def _plan_seconds(plan: PlanResult) -> float:
+    return plan.stats.get("planning_time_s", 0.0) + plan.stats.get("smoothing_time_s", 0.0)
+
+
+def _replan(robot, estimated, q_from, world_type, opt, rng, endpoint_options, accepts, how):
+    """A plan (api.solve) from q_from to an X_end around `estimated`'s target, in the known
+    scene with the target where the servo saw it (the margins exempt near q_from, which the
+    servo may have brought closer to a neighbour than the margin). X_end is accepted by the
+    first of `accepts` that gives one (the corridor at the planner's margin, then at the
+    slide's, as for the first plan, then any free final slide from it)."""
+    planner, planner_options, smoothing, timing, seed, params = how
+    world = world_type(
+        robot,
+        scene_obstacles(estimated),
+        resolution=opt.resolution,
+        margin=opt.margin,
+        self_margin=opt.self_margin,
+        exempt=q_from,
+        exempt_radius=EXEMPT_RADIUS,
+    )
+    t0 = time.perf_counter()
+    for accept in accepts:
+        endpoints = endpoint_sequence(
+            estimated, robot, world.is_state_valid, q_from, rng, endpoint_options, accept=accept
+        )
+        if endpoints[0].success:
+            break
+    problem = Problem(
+        scene=estimated,
+        world=world,
+        world_kind=opt.world,
+        space=planners.Space(robot.lower, robot.upper),
+        start=np.asarray(q_from, dtype=float),
+        endpoint=endpoints[0],
+        endpoint_time_s=time.perf_counter() - t0,
+        endpoints=endpoints,
+        endpoint_tries=endpoint_options.endpoint_tries,
+        try_growth=endpoint_options.try_growth,
+    )
+    return solve(
+        problem, planner, planner_options, smoothing, rng, timing=timing, seed=seed, params=params
+    )
 
 
 class _LastResort:
@@ -734,6 +849,7 @@ class _Trial:
     planning_time: float = 0.0
     perception: Perception | None = None
     errors: ErrorSample | None = None
+    replans: int = 0
 
     def executes_freely(self, qs: np.ndarray) -> bool:
         """Every segment of the commanded joint path, with the true joint angles, is free in
@@ -760,6 +876,7 @@ class _Trial:
             planning_time_s=self.planning_time,
             execution_time_s=max(execution_time, 0.0),
             servo_time_s=servo_time,
+            replans=self.replans,
             trajectory=trajectory,
             plan=self.plan,
             perception=kw.pop("perception", self.perception),
