@@ -243,17 +243,24 @@ def _pick(
     if seen.fruit_center is None:
         return trial.failed(PickFailure.FRUIT_LOST, perception=seen, errors=errors)
     estimated = scene.with_target(tuple(seen.fruit_center))
-    world = world_type(
-        robot,
-        scene_obstacles(estimated),
-        resolution=opt.resolution,
-        margin=opt.margin,
-        self_margin=opt.self_margin,
-        exempt=q0,
-        exempt_radius=EXEMPT_RADIUS,
-    )
-    if opt.world == "perceived":
-        world = world.with_octree(seen.points_world, voxel=opt.voxel)
+
+    def planner_world(estimate: Scene, near: np.ndarray):
+        # the planner's world: the known scene with the target where it is believed (or the
+        # start image's octree), its margins not asked near `near`, where the arm starts
+        world = world_type(
+            robot,
+            scene_obstacles(estimate),
+            resolution=opt.resolution,
+            margin=opt.margin,
+            self_margin=opt.self_margin,
+            exempt=near,
+            exempt_radius=EXEMPT_RADIUS,
+        )
+        if opt.world == "perceived":
+            world = world.with_octree(seen.points_world, voxel=opt.voxel)
+        return world
+
+    world = planner_world(estimated, q0)
 
     # The approach corridor: X_end is accepted only if the straight camera line from it to
     # the picking pose is free in the planner's world with the target (to be grasped) removed.
@@ -355,21 +362,45 @@ def _pick(
         # the shell, which needed many positions for one, seldom gives another: the shares of
         # candidates it cannot give go to the last).
         endpoints = _LastResort(endpoints, tries - 1, line_of_sight)
-    problem = Problem(
-        scene=estimated,
-        world=world,
-        world_kind=opt.world,
-        space=planners.Space(robot.lower, robot.upper),
-        start=q0,
-        endpoint=endpoints[0],
-        endpoint_time_s=time.perf_counter() - t0,
-        endpoints=endpoints,
-        endpoint_tries=tries,
-        try_growth=endpoint_options.try_growth,
-    )
-    plan = solve(
-        problem, planner, planner_options, smoothing, rng, timing=timing, seed=seed, params=params
-    )
+
+    def plan_to(estimate: Scene, world, start: np.ndarray, endpoints, t0: float) -> PlanResult:
+        problem = Problem(
+            scene=estimate,
+            world=world,
+            world_kind=opt.world,
+            space=planners.Space(robot.lower, robot.upper),
+            start=np.asarray(start, dtype=float),
+            endpoint=endpoints[0],
+            endpoint_time_s=time.perf_counter() - t0,
+            endpoints=endpoints,
+            endpoint_tries=tries,
+            try_growth=endpoint_options.try_growth,
+        )
+        return solve(
+            problem,
+            planner,
+            planner_options,
+            smoothing,
+            rng,
+            timing=timing,
+            seed=seed,
+            params=params,
+        )
+
+    def replan(estimate: Scene, q_from: np.ndarray, accepts) -> PlanResult:
+        # from q_from to an X_end around the target of `estimate`, accepted by the first of
+        # `accepts` that gives one
+        world = planner_world(estimate, q_from)
+        t0 = time.perf_counter()
+        for accept in accepts:
+            endpoints = endpoint_sequence(
+                estimate, robot, world.is_state_valid, q_from, rng, endpoint_options, accept=accept
+            )
+            if endpoints[0].success:
+                break
+        return plan_to(estimate, world, q_from, endpoints, t0)
+
+    plan = plan_to(estimated, world, q0, endpoints, t0)
     trial = replace(
         trial, plan=plan, planning_time=_plan_seconds(plan), perception=seen, errors=errors
     )
@@ -403,6 +434,18 @@ def _pick(
             ServoStatus.FRUIT_LOST: PickFailure.FRUIT_LOST,
         }
         executed, x_end_q, servo_time = trajectory, q_end, 0.0
+
+        def stopped(failure: PickFailure) -> PickResult:
+            # the pick ends after a servo: what was executed so far (`full`), that servo's
+            # result and the servo time so far, as they stand when it is called
+            return trial.failed(
+                failure,
+                collided=failure is PickFailure.COLLISION,
+                execution=full,
+                servo=result,
+                servo_time=servo_time,
+            )
+
         for attempt in range(opt.replans + 1):
             phase("servo")
             result = servo(
@@ -420,17 +463,9 @@ def _pick(
             full = np.vstack([executed, servo_rows]) if len(servo_rows) else executed
             believed_center = _seen_center(robot, scene.intrinsics, result.history)
             if result.status is ServoStatus.BLOCKED and believed_center is None:
-                return trial.failed(
-                    PickFailure.FRUIT_LOST, execution=full, servo=result, servo_time=servo_time
-                )
+                return stopped(PickFailure.FRUIT_LOST)
             if result.status not in (ServoStatus.CONVERGED, ServoStatus.BLOCKED):
-                return trial.failed(
-                    status_failure[result.status],
-                    collided=result.status is ServoStatus.COLLISION,
-                    execution=full,
-                    servo=result,
-                    servo_time=servo_time,
-                )
+                return stopped(status_failure[result.status])
             phase("approach")
             # [decision] issue-13: in a dense cluster the straight slide from where the servo
             # converged (or stopped) can brush a neighbour. It is checked against the known
@@ -448,30 +483,19 @@ def _pick(
             if final is not None:
                 break
             if attempt == opt.replans:
-                return trial.failed(
-                    PickFailure.APPROACH_BLOCKED,
-                    execution=full,
-                    servo=result,
-                    servo_time=servo_time,
-                )
+                return stopped(PickFailure.APPROACH_BLOCKED)
             # [decision] round 6: no slide is free from here, so plan again, from where the
             # servo left the arm to another X_end around the centre it saw (its corridor free
             # at that centre), execute that path and servo again.
             phase("plan")
-            again = _replan(
-                robot,
+            again = replan(
                 estimated.with_target(tuple(believed_center)),
                 result.q,
-                world_type,
-                opt,
-                rng,
-                endpoint_options,
                 (
                     approachable_in(corridor, believed_center),
                     approachable_in(slide_world, believed_center),
                     slide_from(believed_center),
                 ),
-                (planner, planner_options, smoothing, timing, seed, params),
             )
             trial = replace(
                 trial,
@@ -479,24 +503,13 @@ def _pick(
                 replans=trial.replans + 1,
             )
             if not again.success:
-                return trial.failed(
-                    PickFailure.APPROACH_BLOCKED,
-                    execution=full,
-                    servo=result,
-                    servo_time=servo_time,
-                )
+                return stopped(PickFailure.APPROACH_BLOCKED)
             phase("execute")
             leg = again.trajectory.copy()
             leg[:, 0] += full[-1, 0]
             full = np.vstack([full, leg[1:]])
             if not trial.executes_freely(leg[:, 1:]):
-                return trial.failed(
-                    PickFailure.COLLISION,
-                    collided=True,
-                    execution=full,
-                    servo=result,
-                    servo_time=servo_time,
-                )
+                return stopped(PickFailure.COLLISION)
             executed, x_end_q = full, leg[-1, 1:]
         steps = _camera_step_times(robot, np.vstack([result.q, final]), opt.approach_speed)
         duration = float(steps.sum())
@@ -504,13 +517,7 @@ def _pick(
         full = np.vstack([full, np.column_stack([times, final])])
         servo_time += duration
         if not trial.executes_freely(np.vstack([result.q, final])):
-            return trial.failed(
-                PickFailure.COLLISION,
-                collided=True,
-                execution=full,
-                servo=result,
-                servo_time=servo_time,
-            )
+            return stopped(PickFailure.COLLISION)
         return trial.judged(final[-1], full, servo=result, servo_time=servo_time)
 
     # Open loop: straight to the picking pose computed from the estimated centre.
@@ -535,46 +542,6 @@ def _pick(
 
 def _plan_seconds(plan: PlanResult) -> float:
     return plan.stats.get("planning_time_s", 0.0) + plan.stats.get("smoothing_time_s", 0.0)
-
-
-def _replan(robot, estimated, q_from, world_type, opt, rng, endpoint_options, accepts, how):
-    """A plan (api.solve) from q_from to an X_end around `estimated`'s target, in the known
-    scene with the target where the servo saw it (the margins exempt near q_from, which the
-    servo may have brought closer to a neighbour than the margin). X_end is accepted by the
-    first of `accepts` that gives one (the corridor at the planner's margin, then at the
-    slide's, as for the first plan, then any free final slide from it)."""
-    planner, planner_options, smoothing, timing, seed, params = how
-    world = world_type(
-        robot,
-        scene_obstacles(estimated),
-        resolution=opt.resolution,
-        margin=opt.margin,
-        self_margin=opt.self_margin,
-        exempt=q_from,
-        exempt_radius=EXEMPT_RADIUS,
-    )
-    t0 = time.perf_counter()
-    for accept in accepts:
-        endpoints = endpoint_sequence(
-            estimated, robot, world.is_state_valid, q_from, rng, endpoint_options, accept=accept
-        )
-        if endpoints[0].success:
-            break
-    problem = Problem(
-        scene=estimated,
-        world=world,
-        world_kind=opt.world,
-        space=planners.Space(robot.lower, robot.upper),
-        start=np.asarray(q_from, dtype=float),
-        endpoint=endpoints[0],
-        endpoint_time_s=time.perf_counter() - t0,
-        endpoints=endpoints,
-        endpoint_tries=endpoint_options.endpoint_tries,
-        try_growth=endpoint_options.try_growth,
-    )
-    return solve(
-        problem, planner, planner_options, smoothing, rng, timing=timing, seed=seed, params=params
-    )
 
 
 class _LastResort:
