@@ -23,14 +23,6 @@ class EndpointStatus(enum.Enum):
     GOAL_IN_COLLISION = "goal_in_collision"  # some have, but every solution collides
 
 
-def check_try_growth(value: object) -> float:
-    """`try_growth`: a finite number >= 1 (raises ValueError naming it)."""
-    ok = isinstance(value, int | float) and not isinstance(value, bool)
-    if not (ok and math.isfinite(value) and value >= 1.0):
-        raise ValueError(f"try_growth: {value!r} must be a finite number >= 1")
-    return float(value)
-
-
 @dataclass(frozen=True, kw_only=True)
 class EndpointOptions:
     """orientation: "look-at" (optical axis through the fruit centre, random roll; accepted at
@@ -67,7 +59,10 @@ class EndpointOptions:
             )
         if not (isinstance(self.endpoint_tries, int) and self.endpoint_tries >= 1):
             raise ValueError(f"endpoint_tries: {self.endpoint_tries!r} must be an integer >= 1")
-        check_try_growth(self.try_growth)
+        growth = self.try_growth
+        number = isinstance(growth, int | float) and not isinstance(growth, bool)
+        if not (number and math.isfinite(growth) and growth >= 1.0):
+            raise ValueError(f"try_growth: {growth!r} must be a finite number >= 1")
 
 
 @dataclass(frozen=True, kw_only=True)
