@@ -204,3 +204,17 @@ def test_a_frame_that_finds_the_thread_pool_busy_is_cast_by_its_own_thread(robot
     with raster._THREAD_POOL:
         got = _cast_frame(camera, scene, oMc, 2)
     np.testing.assert_array_equal(got.color, expected.color)
+
+
+def test_render_threads_follow_the_environment(monkeypatch):
+    monkeypatch.setenv(raster.RENDER_THREADS_ENV, "3")
+    assert raster.render_threads() == 3
+    monkeypatch.delenv(raster.RENDER_THREADS_ENV)
+    assert raster.render_threads() == raster.numba.get_num_threads()
+
+
+@pytest.mark.parametrize("value", ["0", "two"])
+def test_a_bad_render_thread_count_names_the_variable(monkeypatch, value):
+    monkeypatch.setenv(raster.RENDER_THREADS_ENV, value)
+    with pytest.raises(ValueError, match="WORKBENCH_RENDER_THREADS"):
+        raster.render_threads()

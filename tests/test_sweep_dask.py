@@ -77,8 +77,10 @@ def test_the_workers_keep_the_allocator_s_adaptive_mmap_threshold(cluster):
 
 
 def test_each_worker_renders_with_its_share_of_the_cores(cluster):
-    # two workers: each gets half the cores for numba's threads (NUMBA_NUM_THREADS)
-    seen = cluster.client.run(lambda: __import__("numba").get_num_threads())
+    # two workers: each renders with half the cores (WORKBENCH_RENDER_THREADS)
+    seen = cluster.client.run(
+        lambda: __import__("workbench.kernel.raster", fromlist=["raster"]).render_threads()
+    )
     assert set(seen.values()) == {max(1, (os.cpu_count() or 1) // 2)}
 
 

@@ -28,6 +28,7 @@ Every row also carries its kind, label and shade colour (BGR, float32 values).
 
 from __future__ import annotations
 
+import os
 import threading
 from typing import NamedTuple
 
@@ -43,6 +44,10 @@ P = 5
 PRIM_COLUMNS = P + 21
 _EPS = 1e-9
 _THREAD_POOL = threading.Lock()  # held while a frame is cast by numba's threads
+# The threads a frame is cast with when `cast` is not told: a process sets it for its own
+# renders (the Dask workers get their share of the cores). Not NUMBA_NUM_THREADS: numba reads
+# that again at every compilation and refuses a value other than the one it launched with.
+RENDER_THREADS_ENV = "WORKBENCH_RENDER_THREADS"
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -507,8 +512,8 @@ def cast(
     pixel columns and rows; `intrinsics` (fx, fy, cx, cy); `ambient`: the unlit share of a
     colour; `inv_len` (H, W): `inverse_ray_lengths(xs, ys)`, computed here when not given;
     `depth_range` (d_min, d_max) m: the z range `Cast.n_valid` counts. `threads`: the rows are
-    dealt out to that many of numba's threads (None: `numba.get_num_threads()`, which
-    NUMBA_NUM_THREADS sets; 1: this thread alone); the pixels are the same either way."""
+    dealt out to that many of numba's threads (None: `render_threads()`; 1: this thread
+    alone); the pixels are the same either way."""
     if inv_len is None:
         inv_len = inverse_ray_lengths(xs, ys)
     prims = np.ascontiguousarray(prims, dtype=np.float64).reshape(-1, PRIM_COLUMNS)
@@ -525,7 +530,7 @@ def cast(
     diffuse = float(1.0 - ambient)
     dz = (float(depth_range[0]), float(depth_range[1]))
     args = (prims, spans, xs, ys, xs32, inv_len, float(ambient), diffuse, bgr, zbuf, color, labels)
-    threads = numba.get_num_threads() if threads is None else int(threads)
+    threads = render_threads() if threads is None else int(threads)
     # numba's default thread pool (workqueue) takes one parallel call at a time: a frame that
     # finds it busy (another thread of this process rendering) is cast serially instead
     if threads > 1 and _THREAD_POOL.acquire(blocking=False):
@@ -536,6 +541,21 @@ def cast(
     else:
         n_valid = _cast(*args, dz)
     return Cast(zbuf, color, labels, int(n_valid))
+
+
+def render_threads() -> int:
+    """The threads a frame is cast with by default: $WORKBENCH_RENDER_THREADS if set (an
+    integer >= 1), else numba's thread count (`numba.get_num_threads()`)."""
+    value = os.environ.get(RENDER_THREADS_ENV)
+    if not value:
+        return numba.get_num_threads()
+    try:
+        threads = int(value)
+    except ValueError:
+        threads = 0
+    if threads < 1:
+        raise ValueError(f"{RENDER_THREADS_ENV}={value!r}: must be an integer >= 1")
+    return threads
 
 
 def depth_image(

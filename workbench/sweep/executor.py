@@ -45,7 +45,7 @@ def default_workers() -> int:
 
 
 def worker_threads(workers: int) -> int:
-    """numba threads for each of `workers` worker processes: the cores shared among them."""
+    """Render threads for each of `workers` worker processes: the cores shared among them."""
     return max(1, (os.cpu_count() or 1) // workers)
 
 
@@ -93,13 +93,14 @@ class Executor:
         # mmap threshold: every camera frame's arrays are then mapped and faulted in anew
         # (a quarter of a harvest's CPU time went to the kernel). Unset, the workers keep
         # the allocator every other process here has. Each worker's renderer gets its share
-        # of the cores (numba's threads), so that the workers do not wait for each other.
+        # of the cores (WORKBENCH_RENDER_THREADS), so that the workers do not wait for each
+        # other. (Dask applies these in this process's environment while it spawns.)
         n_workers = self.workers or default_workers()
         environ = "distributed.nanny.pre-spawn-environ"
         with dask.config.set(
             {
                 f"{environ}.MALLOC_TRIM_THRESHOLD_": None,
-                f"{environ}.NUMBA_NUM_THREADS": str(worker_threads(n_workers)),
+                f"{environ}.WORKBENCH_RENDER_THREADS": str(worker_threads(n_workers)),
             }
         ):
             self._cluster = LocalCluster(
