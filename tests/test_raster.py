@@ -218,3 +218,14 @@ def test_a_bad_render_thread_count_names_the_variable(monkeypatch, value):
     monkeypatch.setenv(raster.RENDER_THREADS_ENV, value)
     with pytest.raises(ValueError, match="WORKBENCH_RENDER_THREADS"):
         raster.render_threads()
+
+
+def test_a_process_that_renders_serially_keeps_an_explicit_thread_count(monkeypatch):
+    from workbench.perception.camera import render_serially
+
+    monkeypatch.delenv(raster.RENDER_THREADS_ENV, raising=False)
+    render_serially()
+    assert raster.render_threads() == 1
+    monkeypatch.setenv(raster.RENDER_THREADS_ENV, "2")
+    render_serially()
+    assert raster.render_threads() == 2

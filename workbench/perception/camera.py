@@ -23,6 +23,7 @@ the other fruits orange-yellow, so that an HSV threshold stands in for the learn
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -42,6 +43,15 @@ _BOX_SIGNS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz i
 _BOX_EDGES = [
     (i, j) for i in range(8) for j in range(i + 1, 8) if np.sum(_BOX_SIGNS[i] != _BOX_SIGNS[j]) == 1
 ]
+
+
+def render_serially() -> None:
+    """Cast this process's frames on the calling thread alone, unless $WORKBENCH_RENDER_THREADS
+    already says how many threads (workbench.kernel.raster.render_threads). For a process that
+    shares the cores with other busy threads: a frame split over threads waits for the slowest."""
+    from workbench.kernel import raster
+
+    os.environ.setdefault(raster.RENDER_THREADS_ENV, "1")
 
 
 def _bgr(value: tuple[int, int, int], name: str) -> tuple[int, int, int]:

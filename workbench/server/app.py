@@ -776,8 +776,14 @@ class Workbench:
     ) -> None:
         """Raises PortInUse (workbench.server.ports) when `port` is taken (0: any free port),
         ValueError for a malformed `allow_origins` entry (see workbench.server.origin)."""
+        from workbench.perception.camera import render_serially
         from workbench.server import origin, ports
 
+        # The page's browser and viser's image encoding share the cores with the servo, and a
+        # frame split over numba's threads waits for the slower one: the demo's servo took
+        # 8.6 s of wall time for its 7.2 s approach, behind real time; cast serially, 3.4 s,
+        # ahead throughout (scripts/servo_latency.py, round 6).
+        render_serially()
         self.scene = scene if scene is not None else default_scene()
         # Save scene / Export / Record write here (and send a download): a place the user
         # can find on the server's machine, named in the page.
