@@ -302,30 +302,24 @@ def _pick(
     # 2-3. X_end around the estimated centre, then plan, shorten, smooth, time. A planner
     # that exhausts its share of the budget gets a fresh X_end (another sample of the shell),
     # up to `endpoint_tries` candidates (workbench.api.solve); every try counts in the pick.
+    def endpoints_by(estimate: Scene, world, q_from: np.ndarray, accepts):
+        # X_end candidates from the first of `accepts` (tried in turn) that gives one
+        for accept in accepts:
+            endpoints = endpoint_sequence(
+                estimate, robot, world.is_state_valid, q_from, rng, endpoint_options, accept=accept
+            )
+            if endpoints[0].success:
+                break
+        return endpoints
+
     phase("plan")
     t0 = time.perf_counter()
-    endpoints = endpoint_sequence(
-        estimated,
-        robot,
-        world.is_state_valid,
-        q0,
-        rng,
-        endpoint_options,
-        accept=approachable_in(corridor),
+    # [decision] issue-13: in a dense cluster no approach corridor may keep the planner's
+    # margin from every neighbour; X_end is then sought again with the corridor at the
+    # slide's clearance (`slide_margin`), the one the final slide is held to anyway.
+    endpoints = endpoints_by(
+        estimated, world, q0, (approachable_in(corridor), approachable_in(slide_world))
     )
-    if not endpoints[0].success:
-        # [decision] issue-13: in a dense cluster no approach corridor may keep the planner's
-        # margin from every neighbour; X_end is then sought again with the corridor at the
-        # slide's clearance (`slide_margin`), the one the final slide is held to anyway.
-        endpoints = endpoint_sequence(
-            estimated,
-            robot,
-            world.is_state_valid,
-            q0,
-            rng,
-            endpoint_options,
-            accept=approachable_in(slide_world),
-        )
 
     def line_of_sight() -> Endpoint:
         # Along the line the fruit was seen along from the start (line_of_sight_endpoint),
@@ -392,13 +386,7 @@ def _pick(
         # `accepts` that gives one
         world = planner_world(estimate, q_from)
         t0 = time.perf_counter()
-        for accept in accepts:
-            endpoints = endpoint_sequence(
-                estimate, robot, world.is_state_valid, q_from, rng, endpoint_options, accept=accept
-            )
-            if endpoints[0].success:
-                break
-        return plan_to(estimate, world, q_from, endpoints, t0)
+        return plan_to(estimate, world, q_from, endpoints_by(estimate, world, q_from, accepts), t0)
 
     plan = plan_to(estimated, world, q0, endpoints, t0)
     trial = replace(
