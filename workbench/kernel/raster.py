@@ -29,13 +29,13 @@ Every row also carries its kind, label and shade colour (BGR, float32 values).
 from __future__ import annotations
 
 import os
-import threading
 from typing import NamedTuple
 
 import numba
 import numpy as np
 
 from workbench.kernel import normal
+from workbench.kernel.pool import THREAD_POOL
 
 SPHERE, CAPSULE, BOX, DISC = 0, 1, 2, 3
 # columns 0-4: kind, label, b, g, r; parameters from column 5 on
@@ -43,7 +43,7 @@ KIND, LABEL, BGR = 0, 1, 2
 P = 5
 PRIM_COLUMNS = P + 21
 _EPS = 1e-9
-_THREAD_POOL = threading.Lock()  # held while a frame is cast by numba's threads
+_THREAD_POOL = THREAD_POOL  # held while a frame is cast or its noise drawn by numba's threads
 # The threads a frame is cast with when `cast` is not told: a process sets it for its own
 # renders (the Dask workers get their share of the cores). Not NUMBA_NUM_THREADS: numba reads
 # that again at every compilation and refuses a value other than the one it launched with.
@@ -565,24 +565,35 @@ def depth_image(
     noise_k: float,
     rng: np.random.Generator | None,
     n_valid: int | None = None,
+    *,
+    threads: int | None = None,
 ) -> np.ndarray:
     """(H, W) float32 depth of a z-buffer: 0 outside [d_min, d_max] or where nothing was hit,
     plus noise sigma = noise_k z^2 drawn from `rng` (standard normals in float32, one per valid
     pixel in row-major order, as the reference draws them: from numpy's default bit generator
-    they are drawn inside the compiled loop, workbench.kernel.normal, which leaves `rng` where
+    they are drawn by compiled code, workbench.kernel.normal, which leaves `rng` where
     `rng.standard_normal(n, dtype=np.float32)` would); no noise when `rng` is None.
-    `n_valid`: the number of valid pixels when known (`Cast.n_valid`), else counted here."""
+    `n_valid`: the number of valid pixels when known (`Cast.n_valid`), else counted here.
+    `threads`: as `cast`'s; several draw the normals together (`normal.fill_threads`, the
+    same normals), else they are drawn inside the serial pixel loop."""
     depth = np.empty(zbuf.shape, dtype=np.float32)
     noise = np.zeros(0, dtype=np.float32)
-    if rng is not None and noise_k > 0 and normal.supports(rng):
+    noisy = rng is not None and noise_k > 0
+    if noisy and n_valid is None:
+        z = zbuf[np.isfinite(zbuf)]
+        n_valid = int(np.count_nonzero((z >= d_min) & (z <= d_max)))
+    if noisy and normal.supports(rng):
+        threads = render_threads() if threads is None else int(threads)
+        if threads > 1 and n_valid >= 2 * normal.MIN_PER_THREAD:
+            noise = np.empty(n_valid, dtype=np.float32)
+            normal.fill_threads(rng, noise, threads)
+            _depth(zbuf, float(d_min), float(d_max), noise, float(noise_k), depth)
+            return depth
         state = normal.PCG64State(rng)
         _depth_drawn(zbuf, float(d_min), float(d_max), float(noise_k), state.words, depth)
         state.store(rng)
         return depth
-    if rng is not None and noise_k > 0:
-        if n_valid is None:
-            z = zbuf[np.isfinite(zbuf)]
-            n_valid = int(np.count_nonzero((z >= d_min) & (z <= d_max)))
+    if noisy:
         noise = rng.standard_normal(n_valid, dtype=np.float32)
     _depth(zbuf, float(d_min), float(d_max), noise, float(noise_k), depth)
     return depth
