@@ -32,7 +32,7 @@ from workbench.smoothing import (
     smooth_path,
     time_parameterise,
 )
-from workbench.world import DEFAULT_CHECKER, checker_class, coal_recheck
+from workbench.world import DEFAULT_CHECKER, arm_space, checker_class, coal_recheck
 from workbench.world.arm import DEFAULT_RESOLUTION, ArmWorld
 
 RESULT_FORMAT = "vsirrt-result/1"
@@ -291,7 +291,7 @@ def make_problem(
         scene=scene,
         world=checker,
         world_kind=world_kind,
-        space=planners.Space(robot.lower, robot.upper),
+        space=arm_space(robot),
         start=start,
         endpoint=endpoints[0],
         endpoint_time_s=time.perf_counter() - t0,

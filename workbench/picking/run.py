@@ -39,7 +39,7 @@ from workbench.robot.ur3 import CAMERA, TCP, UR3
 from workbench.scene.model import Scene
 from workbench.servo.loop import LoopOptions, ServoResult, ServoStatus, servo
 from workbench.smoothing import SmoothingOptions, TimingOptions
-from workbench.world import DEFAULT_CHECKER, checker_class
+from workbench.world import DEFAULT_CHECKER, arm_space, checker_class
 from workbench.world.arm import DEFAULT_RESOLUTION, ArmWorld
 from workbench.world.shapes import scene_obstacles
 
@@ -362,7 +362,7 @@ def _pick(
             scene=estimate,
             world=world,
             world_kind=opt.world,
-            space=planners.Space(robot.lower, robot.upper),
+            space=arm_space(robot),
             start=np.asarray(start, dtype=float),
             endpoint=endpoints[0],
             endpoint_time_s=time.perf_counter() - t0,

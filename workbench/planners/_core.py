@@ -39,9 +39,16 @@ class Nodes:
     the weighted coordinates), the near-ties of that screen settled exactly, so it returns what
     the plain scan returns, three times faster on large trees. The screen reads y transposed
     (d, capacity): a (d,) @ (d, n) product runs twice as fast as (n, d) @ (d,) here.
+    `scan`: the space's own scan (`Space.nearest`), used instead at every size when given.
     """
 
-    def __init__(self, dim: int, weights: np.ndarray, capacity: int = 1024) -> None:
+    def __init__(
+        self,
+        dim: int,
+        weights: np.ndarray,
+        capacity: int = 1024,
+        scan: Callable[[np.ndarray, int, np.ndarray], tuple[int, float]] | None = None,
+    ) -> None:
         self.dim = dim
         self.x = np.empty((capacity, dim))
         self.parent = np.empty(capacity, dtype=np.int64)
@@ -54,6 +61,7 @@ class Nodes:
         self._w2 = None if self._w is None else self._w**2
         self.yT = np.empty((dim, capacity))  # (w x)^T, for the screen
         self._sq_max = 0.0
+        self._scan = scan if self._w is None else None
 
     def _grow(self) -> None:
         cap = 2 * self.x.shape[0]
@@ -91,6 +99,9 @@ class Nodes:
     def nearest(self, q: np.ndarray) -> tuple[int, float]:
         """Index of the node nearest q (d,), and its distance (the lowest index on a tie)."""
         n = self.n
+        if self._scan is not None:
+            i, d2 = self._scan(self.x, n, q)
+            return int(i), math.sqrt(d2)
         if n <= BRUTE_FORCE_MAX:
             return self._nearest_exact(q, n)
         return self._nearest_screened(q, n)
@@ -221,7 +232,7 @@ class Run:
 
     # -- trees ---------------------------------------------------------------------------
     def new_tree(self, root: np.ndarray) -> Nodes:
-        tree = Nodes(self.dim, self.space.weights)
+        tree = Nodes(self.dim, self.space.weights, scan=self.space.nearest)
         tree.tid = len(self.trees)
         self.trees.append(tree)
         self.add_node(tree, root, -1, 0.0)

@@ -10,6 +10,7 @@ protocol.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -33,6 +34,10 @@ class Space:
 
     lower, upper: (d,) bounds, lower < upper. weights: (d,) positive per-axis metric weights
     (algorithm.md 2.3: Euclidean by default, "a weighted metric is an option").
+    nearest: optionally, a faster scan for the trees' nearest-neighbour queries under the
+    plain Euclidean metric, `nearest(x, n, q) -> (index, squared distance)` of the row of
+    x[:n] nearest q, returning what the trees' own numpy scan returns (the arm's space gets a
+    compiled one from `workbench.world.arm_space`); ignored under weights.
     """
 
     def __init__(
@@ -41,6 +46,7 @@ class Space:
         upper: np.ndarray | list[float],
         *,
         weights: np.ndarray | list[float] | None = None,
+        nearest: Callable[[np.ndarray, int, np.ndarray], tuple[int, float]] | None = None,
     ) -> None:
         lo = np.asarray(lower, dtype=np.float64).reshape(-1).copy()
         hi = np.asarray(upper, dtype=np.float64).reshape(-1).copy()
@@ -58,6 +64,9 @@ class Space:
         self.upper = hi
         self.weights = w
         self.weighted = bool(np.any(w != 1.0))
+        if nearest is not None and not callable(nearest):
+            raise ValueError(f"nearest: {nearest!r} must be callable (x, n, q) or None")
+        self.nearest = None if self.weighted else nearest
 
     @property
     def dim(self) -> int:
