@@ -229,3 +229,55 @@ def test_a_process_that_renders_serially_keeps_an_explicit_thread_count(monkeypa
     monkeypatch.setenv(raster.RENDER_THREADS_ENV, "2")
     render_serially()
     assert raster.render_threads() == 2
+
+
+# -- the compiled packer (workbench.kernel.pack) against `_pack_reference` ---------------------
+
+
+def assert_same_pack(camera: RGBDCamera, scene: Scene, oMc: np.ndarray, roi=None) -> None:
+    rows, crops = camera._pack(scene, oMc, roi)
+    ref_rows, ref_crops = camera._pack_reference(scene, oMc, roi)
+    assert rows.view(np.uint64).tolist() == ref_rows.view(np.uint64).tolist()  # bit for bit
+    np.testing.assert_array_equal(crops, ref_crops)
+
+
+@pytest.mark.parametrize("seed", [0, 3, 7])
+@pytest.mark.parametrize("roi", [None, (120, 300, 200, 520)])
+def test_packed_orchard_frames_are_the_references_rows(robot, seed, roi):
+    scene = random_scene(seed)
+    camera = RGBDCamera(scene.intrinsics)
+    for oMc in poses_towards_the_fruit(scene, robot):
+        assert_same_pack(camera, scene, oMc, roi)
+
+
+def test_packed_dense_cluster_rows_are_the_references(robot):
+    scene = random_scene(4, family="dense")
+    camera = RGBDCamera(scene.intrinsics)
+    for oMc in poses_towards_the_fruit(scene, robot):
+        assert_same_pack(camera, scene, oMc)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    p0=st.tuples(coord, coord, st.floats(-0.5, 1.5)),
+    p1=st.tuples(coord, coord, st.floats(-0.5, 1.5)),
+    radius=st.floats(0.005, 0.05),
+    centre=st.tuples(coord, coord, st.floats(-0.2, 1.5)),
+    normal=st.tuples(coord, coord, st.floats(0.1, 1.0)),
+)
+def test_random_capsules_spheres_and_discs_pack_as_the_reference(p0, p1, radius, centre, normal):
+    # capsules and spheres behind, across and in front of the camera plane, discs at any tilt
+    scene = scene_of(
+        branches=(Capsule(p0=p0, p1=p1, radius=radius),),
+        fruits=(Sphere(center=centre, radius=radius),),
+        leaves=(Leaf(center=centre, normal=normal, radius=radius),),
+    )
+    assert_same_pack(RGBDCamera(), scene, np.eye(4))
+
+
+def test_a_new_scene_is_packed_from_its_own_primitives(robot):
+    a, b = random_scene(1), random_scene(2)
+    camera = RGBDCamera(a.intrinsics)
+    oMc = poses_towards_the_fruit(a, robot)[0]
+    camera._pack(a, oMc, None)
+    assert_same_pack(camera, b, oMc)  # not a's arrays, kept from the frame before

@@ -110,6 +110,30 @@ def _cos(p: np.ndarray, n: np.ndarray) -> np.ndarray:
     return np.abs(np.einsum("ij,ij->i", n, p)) / np.linalg.norm(p, axis=1)
 
 
+def _add_row(rows: list, crops: list, roi, kind: int, label: int, bgr, crop, params) -> None:
+    """Append a primitive's raster row and crop, the crop cut to `roi` (None: the whole
+    image); nothing if the crop is None or empty."""
+    from workbench.kernel import raster as k
+
+    if crop is not None and roi is not None:
+        crop = (
+            max(crop[0], roi[0]),
+            min(crop[1], roi[1]),
+            max(crop[2], roi[2]),
+            min(crop[3], roi[3]),
+        )
+        if crop[1] <= crop[0] or crop[3] <= crop[2]:
+            crop = None
+    if crop is None:
+        return
+    row = np.zeros(k.PRIM_COLUMNS)
+    row[k.KIND], row[k.LABEL] = kind, label
+    row[k.BGR : k.BGR + 3] = np.asarray(bgr, np.float32)
+    row[k.P : k.P + len(params)] = params
+    rows.append(row)
+    crops.append(crop)
+
+
 class RGBDCamera:
     """Renders `Frame`s of a scene from optical-frame poses, for fixed intrinsics."""
 
@@ -133,6 +157,11 @@ class RGBDCamera:
             ]
         )
         self._view_planes = (normals, np.linalg.norm(normals, axis=1))
+        # the compiled packer's camera constants, and the last scene's arrays (_scene_arrays)
+        self._intr = np.array([cam.fx, cam.fy, cam.cx, cam.cy], dtype=np.float64)
+        self._size = np.array([cam.width, cam.height], dtype=np.int64)
+        self._planes = np.column_stack(self._view_planes)
+        self._arrays: tuple[Scene, dict[str, np.ndarray]] | None = None
 
     # -- crops -------------------------------------------------------------------------------
     def _interval(self, a: float, z: float, r: float, f: float, c: float) -> tuple[float, float]:
@@ -365,8 +394,69 @@ class RGBDCamera:
 
     def _pack(self, scene: Scene, oMc: np.ndarray, roi) -> tuple[np.ndarray, np.ndarray]:
         """The scene's primitives as raster rows (n, PRIM_COLUMNS) and their crops (n, 4), in
-        the reference's drawing order (boxes, branches, fruits, target, leaves); the scalar
-        constants are computed here with the reference's own numpy expressions."""
+        the reference's drawing order (boxes, branches, fruits, target, leaves): the boxes as
+        `_pack_reference` packs them, the rest by the compiled packer (workbench.kernel.pack,
+        the same rows; its reference is `_pack_reference`)."""
+        from workbench.kernel import pack as kp
+        from workbench.kernel import raster as k
+
+        cRo = oMc[:3, :3].T
+        cto = -cRo @ oMc[:3, 3]
+        box_rows: list[np.ndarray] = []
+        box_crops: list[tuple[int, int, int, int]] = []
+        self._pack_boxes(scene, cRo, cto, roi, box_rows, box_crops)
+        arrays = self._scene_arrays(scene)
+        n = len(arrays["labels"])
+        rows = np.empty((len(box_rows) + n, k.PRIM_COLUMNS))
+        crops = np.empty((len(box_rows) + n, 4), dtype=np.int64)
+        for i, (row, crop) in enumerate(zip(box_rows, box_crops, strict=True)):
+            rows[i], crops[i] = row, crop
+        m = len(box_rows)
+        kept = kp.pack(
+            np.ascontiguousarray(cRo),
+            cto,
+            arrays["caps"],
+            arrays["spheres"],
+            arrays["discs"],
+            arrays["labels"],
+            arrays["colors"],
+            self._intr,
+            self._size,
+            self._planes,
+            np.full(4, -1, dtype=np.int64) if roi is None else np.array(roi, dtype=np.int64),
+            rows[m:],
+            crops[m:],
+        )
+        return rows[: m + kept], crops[: m + kept]
+
+    def _scene_arrays(self, scene: Scene) -> dict[str, np.ndarray]:
+        """The scene's capsules, spheres and discs as the compiled packer reads them (world
+        frame), with each one's label and colour; kept for the last scene (scenes are frozen:
+        the servo renders the same one every frame)."""
+        if self._arrays is not None and self._arrays[0] is scene:
+            return self._arrays[1]
+        opt = self.options
+        caps = [[*c.p0, *c.p1, c.radius] for c in scene.branches]
+        spheres = [[*f.center, f.radius] for f in (*scene.fruits, scene.target)]
+        discs = [[*leaf.center, *leaf.normal, leaf.radius] for leaf in scene.leaves]
+        labels = [LABEL_BRANCH + i for i in range(len(caps))]
+        labels += [LABEL_FRUIT + i for i in range(len(scene.fruits))] + [LABEL_TARGET]
+        labels += [LABEL_LEAF + i for i in range(len(discs))]
+        colors = [opt.branch_bgr] * len(caps) + [opt.fruit_bgr] * len(scene.fruits)
+        colors += [opt.target_bgr] + [opt.leaf_bgr] * len(discs)
+        arrays = {
+            "caps": np.array(caps, dtype=np.float64).reshape(-1, 7),
+            "spheres": np.array(spheres, dtype=np.float64).reshape(-1, 4),
+            "discs": np.array(discs, dtype=np.float64).reshape(-1, 7),
+            "labels": np.array(labels, dtype=np.float64),
+            "colors": np.array(colors, dtype=np.float32).astype(np.float64).reshape(-1, 3),
+        }
+        self._arrays = (scene, arrays)
+        return arrays
+
+    def _pack_reference(self, scene: Scene, oMc: np.ndarray, roi) -> tuple[np.ndarray, np.ndarray]:
+        """`_pack` with numpy, primitive by primitive (the compiled packer's reference); the
+        scalar constants are computed with the numpy reference renderer's own expressions."""
         from workbench.kernel import raster as k
 
         opt = self.options
@@ -376,39 +466,9 @@ class RGBDCamera:
         crops: list[tuple[int, int, int, int]] = []
 
         def add(kind: int, label: int, bgr, crop, params) -> None:
-            if crop is not None and roi is not None:
-                crop = (
-                    max(crop[0], roi[0]),
-                    min(crop[1], roi[1]),
-                    max(crop[2], roi[2]),
-                    min(crop[3], roi[3]),
-                )
-                if crop[1] <= crop[0] or crop[3] <= crop[2]:
-                    crop = None
-            if crop is None:
-                return
-            row = np.zeros(k.PRIM_COLUMNS)
-            row[k.KIND], row[k.LABEL] = kind, label
-            row[k.BGR : k.BGR + 3] = np.asarray(bgr, np.float32)
-            row[k.P : k.P + len(params)] = params
-            rows.append(row)
-            crops.append(crop)
+            _add_row(rows, crops, roi, kind, label, bgr, crop, params)
 
-        for i, box in enumerate(scene.boxes):
-            R = cRo @ rpy_matrix(box.rpy)
-            c = cRo @ np.asarray(box.center, dtype=np.float64) + cto
-            half = 0.5 * np.asarray(box.size, dtype=np.float64)
-            corners = c + (_BOX_SIGNS * half) @ R.T
-            o = R.T @ (-c)
-            params = np.concatenate(
-                [
-                    o,
-                    R.astype(np.float32).ravel(),
-                    (-half - o).astype(np.float32),
-                    (half - o).astype(np.float32),
-                ]
-            )
-            add(k.BOX, LABEL_BOX + i, opt.box_bgr, self._hull_crop(corners, _BOX_EDGES), params)
+        self._pack_boxes(scene, cRo, cto, roi, rows, crops)
         for i, cap in enumerate(scene.branches):
             p0 = cRo @ np.asarray(cap.p0, dtype=np.float64) + cto
             p1 = cRo @ np.asarray(cap.p1, dtype=np.float64) + cto
@@ -436,6 +496,27 @@ class RGBDCamera:
         if not rows:
             return np.zeros((0, k.PRIM_COLUMNS)), np.zeros((0, 4), dtype=np.int64)
         return np.array(rows), np.array(crops, dtype=np.int64)
+
+    def _pack_boxes(self, scene: Scene, cRo, cto, roi, rows: list, crops: list) -> None:
+        """Append the scene's boxes' raster rows and crops (a scene has few boxes: numpy)."""
+        from workbench.kernel import raster as k
+
+        for i, box in enumerate(scene.boxes):
+            R = cRo @ rpy_matrix(box.rpy)
+            c = cRo @ np.asarray(box.center, dtype=np.float64) + cto
+            half = 0.5 * np.asarray(box.size, dtype=np.float64)
+            corners = c + (_BOX_SIGNS * half) @ R.T
+            o = R.T @ (-c)
+            params = np.concatenate(
+                [
+                    o,
+                    R.astype(np.float32).ravel(),
+                    (-half - o).astype(np.float32),
+                    (half - o).astype(np.float32),
+                ]
+            )
+            crop = self._hull_crop(corners, _BOX_EDGES)
+            _add_row(rows, crops, roi, k.BOX, LABEL_BOX + i, self.options.box_bgr, crop, params)
 
     def capsule_crop(self, p0: np.ndarray, p1: np.ndarray, r: float):
         """(crop, axis): the crop (row0, row1, col0, col1) bounding the image of the
