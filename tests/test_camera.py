@@ -6,8 +6,12 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from workbench.perception.camera import (
+    _BOX_EDGES,
+    _BOX_SIGNS,
     LABEL_BOX,
     LABEL_LEAF,
     LABEL_TARGET,
@@ -167,3 +171,34 @@ def test_render_options_reject_bad_values():
         RenderOptions(depth_noise_k=-1.0)
     with pytest.raises(ValueError, match="ambient"):
         RenderOptions(ambient=1.5)
+
+
+def _hull_crop_by_edges(camera: RGBDCamera, pts: np.ndarray):
+    # the polytope clipped to z = 1e-3 edge by edge: the vertices in front and every edge's
+    # crossing of the plane, projected; their bounding box with the crop's margin
+    front = [p for p in pts if p[2] >= 1e-3]
+    if not front:
+        return None
+    for i, j in _BOX_EDGES:
+        zi, zj = pts[i, 2], pts[j, 2]
+        if (zi - 1e-3) * (zj - 1e-3) < 0.0:
+            s = (1e-3 - zi) / (zj - zi)
+            front.append(pts[i] + s * (pts[j] - pts[i]))
+    c = camera.camera
+    u = [c.fx * p[0] / p[2] + c.cx for p in front]
+    v = [c.fy * p[1] / p[2] + c.cy for p in front]
+    return camera._clip((min(u), max(u), min(v), max(v)))
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    centre=st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(-0.5, 2.0)),
+    half=st.tuples(*[st.floats(0.01, 1.5)] * 3),
+    seed=st.integers(0, 2**32 - 1),
+)
+def test_a_boxs_crop_is_its_clipped_hulls_bounding_box(centre, half, seed):
+    # boxes in front of, behind and across the camera plane, at any orientation
+    rotation, _ = np.linalg.qr(np.random.default_rng(seed).standard_normal((3, 3)))
+    corners = np.asarray(centre) + (_BOX_SIGNS * np.asarray(half)) @ rotation.T
+    camera = RGBDCamera()
+    assert camera._hull_crop(corners, _BOX_EDGES) == _hull_crop_by_edges(camera, corners)

@@ -349,20 +349,26 @@ def _ztest(k, c0, c1, trow, lrow, zrow, lam, win):
 @numba.njit(cache=True, error_model="numpy")
 def _depth(zbuf, d_min, d_max, noise, k, depth):
     # depth[valid] = z + noise * (k z^2) in float64, stored as float32 (the reference's
-    # order); the noise is drawn in the valid pixels' row-major order
+    # order); the noise is drawn in the valid pixels' row-major order. Without branches on
+    # the pixel: the valid pixels' pattern is the image's, and a mispredicted branch per edge
+    # pixel cost more than the arithmetic (x4 on a scattered pattern).
+    n = noise.shape[0]
+    if n == 0:
+        for row in range(zbuf.shape[0]):
+            for col in range(zbuf.shape[1]):
+                z = zbuf[row, col]
+                valid = np.isfinite(z) and z >= d_min and z <= d_max
+                depth[row, col] = np.float32(z) if valid else np.float32(0.0)
+        return
     j = 0
-    use_noise = noise.shape[0] > 0
     for row in range(zbuf.shape[0]):
         for col in range(zbuf.shape[1]):
             z = zbuf[row, col]
-            if np.isfinite(z) and z >= d_min and z <= d_max:
-                if use_noise:
-                    depth[row, col] = np.float32(z + np.float64(noise[j]) * (k * z * z))
-                else:
-                    depth[row, col] = np.float32(z)
-                j += 1
-            else:
-                depth[row, col] = np.float32(0.0)
+            valid = (z >= d_min) & (z <= d_max) & np.isfinite(z)
+            x = np.float64(noise[min(j, n - 1)])
+            value = np.float32(z + x * (k * z * z))
+            depth[row, col] = value if valid else np.float32(0.0)
+            j += valid
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -221,13 +221,14 @@ class RGBDCamera:
         front = pts[:, 2] >= z_near
         if not front.any():
             return None
-        keep = [pts[front]]
-        for i, j in edges:
-            zi, zj = pts[i, 2], pts[j, 2]
-            if (zi - z_near) * (zj - z_near) < 0.0:
-                s = (z_near - zi) / (zj - zi)
-                keep.append((pts[i] + s * (pts[j] - pts[i]))[None])
-        q = np.concatenate(keep)
+        q = pts
+        if not front.all():  # add where the edges cross z_near (the same values edge by edge)
+            edges = np.asarray(edges)
+            a, b = pts[edges[:, 0]], pts[edges[:, 1]]
+            cross = (a[:, 2] - z_near) * (b[:, 2] - z_near) < 0.0
+            a, b = a[cross], b[cross]
+            s = (z_near - a[:, 2]) / (b[:, 2] - a[:, 2])
+            q = np.concatenate([pts[front], a + s[:, None] * (b - a)])
         cam = self.camera
         u = cam.fx * q[:, 0] / q[:, 2] + cam.cx
         v = cam.fy * q[:, 1] / q[:, 2] + cam.cy
