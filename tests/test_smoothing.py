@@ -22,6 +22,7 @@ from workbench.smoothing import (
     smooth_path,
     time_parameterise,
 )
+from workbench.smoothing.timing import UR3_VELOCITY_LIMITS
 from workbench.world.points import PointWorld
 
 SETTINGS = settings(max_examples=40, derandomize=True, deadline=None)
@@ -301,3 +302,45 @@ def test_bspline_does_not_cut_through_a_wall_thinner_than_its_samples():
     res = smooth_bspline(ctrl, w, resolution=0.5, max_repairs=8)
     bounds = [(0.0, 100.0), (0.0, 100.0)]
     assert first_hit(res.path, bounds, [], [((50.0, 0.0), (50.001, 60.0))]) is None
+
+
+def _segment_profile_by_loop(tr):
+    # each segment's peak speed and time from its entry / exit speeds and acceleration, one
+    # segment at a time (the trapezoid of algorithm.md 3.3 written out)
+    delta = np.diff(tr.positions, axis=0)
+    lengths = np.linalg.norm(delta, axis=1)  # as time_parameterise measures them
+    peaks, times = [], [0.0]
+    for k, length in enumerate(lengths.tolist()):
+        va, vb, acc = float(tr.v_entry[k]), float(tr.v_exit[k]), float(tr.accel[k])
+        if length == 0.0:
+            peaks.append(0.0)
+            times.append(times[-1])
+            continue
+        unit = delta[k] / length
+        cap = min(v / abs(u) for v, u in zip(UR3_VELOCITY_LIMITS, unit, strict=True) if u != 0)
+        vp = max(min(cap, math.sqrt(acc * length + 0.5 * (va * va + vb * vb))), va, vb)
+        d1, d3 = (vp * vp - va * va) / (2 * acc), (vp * vp - vb * vb) / (2 * acc)
+        cruise = max(length - d1 - d3, 0.0)
+        dt = (vp - va) / acc + (vp - vb) / acc + (cruise / vp if vp > 0 else 0.0)
+        times.append(times[-1] + dt)
+        peaks.append(vp)
+    return np.array(peaks), np.array(times)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    steps=arrays(
+        np.float64, st.tuples(st.integers(1, 60), st.just(6)), elements=st.floats(-0.1, 0.1)
+    ),
+    repeat=st.booleans(),
+)
+def test_segment_times_are_the_trapezoids_of_their_speeds(steps, repeat):
+    # the elementwise segment pass against the trapezoid computed segment by segment, on paths
+    # with and without repeated waypoints (zero-length segments)
+    path = np.vstack([np.zeros((1, 6)), np.cumsum(steps, axis=0)])
+    if repeat:
+        path = np.repeat(path, 2, axis=0)
+    tr = time_parameterise(path)
+    peaks, times = _segment_profile_by_loop(tr)
+    assert np.array_equal(tr.v_peak, peaks)
+    assert np.array_equal(tr.times, times)

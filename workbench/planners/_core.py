@@ -82,11 +82,12 @@ class Nodes:
         self.parent[i] = parent
         self.cost[i] = cost
         self.gid[i] = gid
-        y = self.x[i] if self._w is None else self.x[i] * self._w
-        self.yT[:, i] = y
-        sq = float(y @ y)
-        self.sq[i] = sq
-        self._sq_max = max(self._sq_max, sq)
+        if self._scan is None:  # the screen's columns (a space's own scan needs none)
+            y = self.x[i] if self._w is None else self.x[i] * self._w
+            self.yT[:, i] = y
+            sq = float(y @ y)
+            self.sq[i] = sq
+            self._sq_max = max(self._sq_max, sq)
         self.n += 1
         return i
 

@@ -174,43 +174,41 @@ def time_parameterise(path: np.ndarray, options: TimingOptions | None = None) ->
     v_cap[length == 0] = 0.0
     a_cap[length == 0] = 1.0
     m = n - 1
-    # The scalar passes below run over Python floats (the same IEEE operations as on numpy
-    # scalars, without their per-element overhead); the arrays are rebuilt at the end.
-    length_l, v_cap_l, a_cap_l = length.tolist(), v_cap.tolist(), a_cap.tolist()
     # junction speed limits: consecutive unit directions whose dot product allows a corner
-    vj_l = [0.0] * n
+    # (the few within rounding of the threshold are settled by the pair's own dot product)
     cos_corner = math.cos(math.radians(o.corner_angle_deg))
-    # (one vectorised pass; the few within rounding of the threshold are settled by the same
-    # per-pair dot product as before, so every decision is the same)
-    dots = np.einsum("ij,ij->i", unit[:-1], unit[1:]).tolist()
-    for k in range(1, n - 1):
-        if length_l[k - 1] > 0 and length_l[k] > 0:
-            dot = dots[k - 1]
-            if abs(dot - cos_corner) <= 1e-12:
-                dot = float(unit[k - 1] @ unit[k])
-            if dot >= cos_corner:
-                vj_l[k] = min(v_cap_l[k - 1], v_cap_l[k])
-    for k in range(m):  # forward: reachable from the entry speed
-        vj_l[k + 1] = min(vj_l[k + 1], math.sqrt(vj_l[k] ** 2 + 2 * a_cap_l[k] * length_l[k]))
+    vj = np.zeros(n)
+    if n > 2:
+        both = (length[:-1] > 0) & (length[1:] > 0)
+        dots = np.einsum("ij,ij->i", unit[:-1], unit[1:])
+        for i in np.flatnonzero(both & (np.abs(dots - cos_corner) <= 1e-12)):
+            dots[i] = float(unit[i] @ unit[i + 1])
+        vj[1:-1] = np.where(both & (dots >= cos_corner), np.minimum(v_cap[:-1], v_cap[1:]), 0.0)
+    # The two passes are recurrences: over Python floats (the same IEEE operations as on
+    # numpy scalars, without their per-element overhead)
+    vj_l, length_l, a_cap_l = vj.tolist(), length.tolist(), a_cap.tolist()
+    for k in range(m):  # forward: reachable from the entry speed (the min of the two)
+        reach = math.sqrt(vj_l[k] ** 2 + 2 * a_cap_l[k] * length_l[k])
+        if reach < vj_l[k + 1]:
+            vj_l[k + 1] = reach
     for k in range(m - 1, -1, -1):  # backward: able to slow down in time
-        vj_l[k] = min(vj_l[k], math.sqrt(vj_l[k + 1] ** 2 + 2 * a_cap_l[k] * length_l[k]))
+        reach = math.sqrt(vj_l[k + 1] ** 2 + 2 * a_cap_l[k] * length_l[k])
+        if reach < vj_l[k]:
+            vj_l[k] = reach
     vj = np.array(vj_l)
-    times_l = [0.0] * n
-    v_peak_l = [0.0] * m
-    for k in range(m):
-        va, vb, acc, length_k = vj_l[k], vj_l[k + 1], a_cap_l[k], length_l[k]
-        if length_k == 0.0:
-            times_l[k + 1] = times_l[k]
-            continue
-        vp = min(v_cap_l[k], math.sqrt(acc * length_k + 0.5 * (va * va + vb * vb)))
-        vp = max(vp, va, vb)
-        d1 = (vp * vp - va * va) / (2 * acc)
-        d3 = (vp * vp - vb * vb) / (2 * acc)
-        cruise = max(length_k - d1 - d3, 0.0)
-        dt = (vp - va) / acc + (vp - vb) / acc + (cruise / vp if vp > 0 else 0.0)
-        times_l[k + 1] = times_l[k] + dt
-        v_peak_l[k] = vp
-    times, v_peak = np.array(times_l), np.array(v_peak_l)
+    # each segment's trapezoid (or triangle), elementwise: entry va, exit vb, peak vp
+    va, vb, acc = vj[:-1], vj[1:], a_cap
+    vp = np.minimum(v_cap, np.sqrt(acc * length + 0.5 * (va * va + vb * vb)))
+    vp = np.maximum(np.maximum(vp, va), vb)
+    d1 = (vp * vp - va * va) / (2 * acc)
+    d3 = (vp * vp - vb * vb) / (2 * acc)
+    cruise = np.maximum(length - d1 - d3, 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cruise_time = np.where(vp > 0, cruise / vp, 0.0)
+    dt = (vp - va) / acc + (vp - vb) / acc + cruise_time
+    moving = length != 0.0
+    dt, v_peak = np.where(moving, dt, 0.0), np.where(moving, vp, 0.0)
+    times = np.concatenate([[0.0], np.cumsum(dt)])  # in order, as t_k + dt_k
     max_speed = float(np.max(v_peak[:, None] * absu)) if m else 0.0
     return Trajectory(
         times=times,
