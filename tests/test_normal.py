@@ -178,3 +178,17 @@ def test_depth_noise_drawn_by_threads_is_the_serial_frames():
     shared = raster.depth_image(zbuf, 0.1, 10.0, 0.01, gens[1], threads=2)
     assert same_bits(shared, serial)
     assert gens[0].bit_generator.state == gens[1].bit_generator.state
+
+
+def test_depth_rows_shared_by_threads_take_the_serial_frames_normals():
+    rng = np.random.default_rng(1)
+    zbuf = rng.uniform(0.05, 3.0, (240, 320))
+    zbuf[rng.random((240, 320)) < 0.3] = np.inf
+    row_valid = np.count_nonzero(np.isfinite(zbuf) & (zbuf >= 0.1) & (zbuf <= 10.0), axis=1)
+    gens = [np.random.default_rng(17) for _ in range(2)]
+    serial = raster.depth_image(zbuf, 0.1, 10.0, 0.01, gens[0], threads=1)
+    shared = raster.depth_image(
+        zbuf, 0.1, 10.0, 0.01, gens[1], threads=3, row_valid=row_valid.astype(np.int64)
+    )
+    assert same_bits(shared, serial)
+    assert gens[0].bit_generator.state == gens[1].bit_generator.state

@@ -281,3 +281,17 @@ def test_a_new_scene_is_packed_from_its_own_primitives(robot):
     oMc = poses_towards_the_fruit(a, robot)[0]
     camera._pack(a, oMc, None)
     assert_same_pack(camera, b, oMc)  # not a's arrays, kept from the frame before
+
+
+def test_noisy_frames_rendered_by_threads_are_the_serial_frames(robot, monkeypatch):
+    scene = random_scene(6)
+    camera = RGBDCamera(scene.intrinsics)
+    for oMc in poses_towards_the_fruit(scene, robot):
+        frames = []
+        for threads in ("1", "2"):
+            monkeypatch.setenv(raster.RENDER_THREADS_ENV, threads)
+            frames.append(camera.render(scene, oMc, np.random.default_rng(4)))
+        serial, shared = frames
+        np.testing.assert_array_equal(shared.depth, serial.depth)
+        np.testing.assert_array_equal(shared.color, serial.color)
+        np.testing.assert_array_equal(shared.labels, serial.labels)

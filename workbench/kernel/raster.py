@@ -235,14 +235,15 @@ def _lam_capsule(prim, inv_r, inv_baba, dx, dy, t, inv_len):
 
 @numba.njit(cache=True, error_model="numpy")
 def _cast_rows(prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, color, labels,
-               dz, shades, names, first, stride):  # fmt: skip
+               dz, shades, names, first, stride, row_valid):  # fmt: skip
     # Rows first, first + stride, ... : each kind's row pass computes the hit and its
     # Lambert factor over the span in straight-line code that the compiler vectorises (the
     # divisions and square roots are most of a pixel's cost), then the z-test keeps the
     # nearest t, its Lambert factor and its primitive (a strict test: per pixel the order,
     # hence the winner of a tie, is the reference's). Colour and label are written once per
     # pixel at the end of the row, from the winner. Returns the number of these rows' pixels
-    # whose z lies in `dz` = (d_min, d_max) (the depth noise draws one normal per such pixel).
+    # whose z lies in `dz` = (d_min, d_max) (the depth noise draws one normal per such pixel),
+    # and writes each row's count in row_valid.
     # [decision] no occlusion culling: casting the nearest primitives first and skipping
     # the runs they hide cost more in the scans than it saved (measured on servo frames).
     H, W = zbuf.shape
@@ -255,6 +256,7 @@ def _cast_rows(prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf,
     d_min, d_max = dz
     valid = 0
     for row in range(first, H, stride):
+        before = valid
         zrow, crow, labrow = zbuf[row], color[row], labels[row]
         zrow[:] = np.inf
         win[:] = 0
@@ -291,6 +293,7 @@ def _cast_rows(prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf,
             crow[col, 0] = np.uint8(shade * shades[k, 0] + np.float32(0.5))
             crow[col, 1] = np.uint8(shade * shades[k, 1] + np.float32(0.5))
             crow[col, 2] = np.uint8(shade * shades[k, 2] + np.float32(0.5))
+        row_valid[row] = valid - before
     return valid
 
 
@@ -308,19 +311,20 @@ def _shades(prims):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _cast(prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, color, labels, dz):
+def _cast(prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, color, labels, dz,
+          row_valid):  # fmt: skip
     # every row in one thread: the two trials a benchmark runs at once on two cores would
     # only wait for each other's threads
     shades, names = _shades(prims)
     return _cast_rows(
         prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, color, labels, dz,
-        shades, names, 0, 1,
+        shades, names, 0, 1, row_valid,
     )  # fmt: skip
 
 
 @numba.njit(cache=True, error_model="numpy", parallel=True)
 def _cast_threads(prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, color,
-                  labels, dz, threads):  # fmt: skip
+                  labels, dz, row_valid, threads):  # fmt: skip
     # the rows dealt out in turn to `threads` threads (interleaved, so that a fruit filling
     # half the image is shared too); each pixel is computed by the same code as in `_cast`
     shades, names = _shades(prims)
@@ -328,7 +332,7 @@ def _cast_threads(prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zb
     for t in numba.prange(threads):
         valid += _cast_rows(
             prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, color, labels,
-            dz, shades, names, t, threads,
+            dz, shades, names, t, threads, row_valid,
         )  # fmt: skip
     return valid
 
@@ -369,6 +373,28 @@ def _depth(zbuf, d_min, d_max, noise, k, depth):
             value = np.float32(z + x * (k * z * z))
             depth[row, col] = value if valid else np.float32(0.0)
             j += valid
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _depth_rows(zbuf, d_min, d_max, noise, k, depth, starts, first, stride):
+    # `_depth` over rows first, first + stride, ...: row r's first valid pixel takes
+    # noise[starts[r]] (the valid pixels before it, row-major), the same normal as in `_depth`
+    n = noise.shape[0]
+    for row in range(first, zbuf.shape[0], stride):
+        j = starts[row]
+        for col in range(zbuf.shape[1]):
+            z = zbuf[row, col]
+            valid = (z >= d_min) & (z <= d_max) & np.isfinite(z)
+            x = np.float64(noise[min(j, n - 1)])
+            value = np.float32(z + x * (k * z * z))
+            depth[row, col] = value if valid else np.float32(0.0)
+            j += valid
+
+
+@numba.njit(cache=True, error_model="numpy", parallel=True)
+def _depth_threads(zbuf, d_min, d_max, noise, k, depth, starts, threads):
+    for t in numba.prange(threads):
+        _depth_rows(zbuf, d_min, d_max, noise, k, depth, starts, t, threads)
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -498,6 +524,7 @@ class Cast(NamedTuple):
     color: np.ndarray
     labels: np.ndarray
     n_valid: int
+    row_valid: np.ndarray | None = None  # (H,) each row's share of n_valid
 
 
 def cast(
@@ -535,18 +562,19 @@ def cast(
     inv_len = np.ascontiguousarray(inv_len, dtype=np.float64)
     diffuse = float(1.0 - ambient)
     dz = (float(depth_range[0]), float(depth_range[1]))
+    row_valid = np.empty(H, dtype=np.int64)
     args = (prims, spans, xs, ys, xs32, inv_len, float(ambient), diffuse, bgr, zbuf, color, labels)
     threads = render_threads() if threads is None else int(threads)
     # numba's default thread pool (workqueue) takes one parallel call at a time: a frame that
     # finds it busy (another thread of this process rendering) is cast serially instead
     if threads > 1 and _THREAD_POOL.acquire(blocking=False):
         try:
-            n_valid = _cast_threads(*args, dz, threads)
+            n_valid = _cast_threads(*args, dz, row_valid, threads)
         finally:
             _THREAD_POOL.release()
     else:
-        n_valid = _cast(*args, dz)
-    return Cast(zbuf, color, labels, int(n_valid))
+        n_valid = _cast(*args, dz, row_valid)
+    return Cast(zbuf, color, labels, int(n_valid), row_valid)
 
 
 def render_threads() -> int:
@@ -573,6 +601,7 @@ def depth_image(
     n_valid: int | None = None,
     *,
     threads: int | None = None,
+    row_valid: np.ndarray | None = None,
 ) -> np.ndarray:
     """(H, W) float32 depth of a z-buffer: 0 outside [d_min, d_max] or where nothing was hit,
     plus noise sigma = noise_k z^2 drawn from `rng` (standard normals in float32, one per valid
@@ -581,7 +610,8 @@ def depth_image(
     `rng.standard_normal(n, dtype=np.float32)` would); no noise when `rng` is None.
     `n_valid`: the number of valid pixels when known (`Cast.n_valid`), else counted here.
     `threads`: as `cast`'s; several draw the normals together (`normal.fill_threads`, the
-    same normals), else they are drawn inside the serial pixel loop."""
+    same normals) and, given `row_valid` (`Cast.row_valid`), share the rows of the pixel
+    pass; else the normals are drawn inside the serial pixel loop."""
     depth = np.empty(zbuf.shape, dtype=np.float32)
     noise = np.zeros(0, dtype=np.float32)
     noisy = rng is not None and noise_k > 0
@@ -593,7 +623,15 @@ def depth_image(
         if threads > 1 and n_valid >= 2 * normal.MIN_PER_THREAD:
             noise = np.empty(n_valid, dtype=np.float32)
             normal.fill_threads(rng, noise, threads)
-            _depth(zbuf, float(d_min), float(d_max), noise, float(noise_k), depth)
+            args = (zbuf, float(d_min), float(d_max), noise, float(noise_k), depth)
+            if row_valid is not None and THREAD_POOL.acquire(blocking=False):
+                try:  # row r's first normal: the valid pixels of the rows above it
+                    starts = np.concatenate([[0], np.cumsum(row_valid)[:-1]])
+                    _depth_threads(*args, starts, threads)
+                finally:
+                    THREAD_POOL.release()
+            else:
+                _depth(*args)
             return depth
         state = normal.PCG64State(rng)
         _depth_drawn(zbuf, float(d_min), float(d_max), float(noise_k), state.words, depth)

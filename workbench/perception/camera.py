@@ -388,7 +388,13 @@ class RGBDCamera:
             depth_range=(cam.d_min, cam.d_max),
         )
         depth = raster.depth_image(
-            out.zbuf, cam.d_min, cam.d_max, opt.depth_noise_k, rng, n_valid=out.n_valid
+            out.zbuf,
+            cam.d_min,
+            cam.d_max,
+            opt.depth_noise_k,
+            rng,
+            n_valid=out.n_valid,
+            row_valid=out.row_valid,
         )
         color, labels = out.color, out.labels
         return Frame(color=color, depth=depth, labels=labels, oMc=oMc)
