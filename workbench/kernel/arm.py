@@ -410,7 +410,9 @@ def first_invalid_edge(
     sph_inner, obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp, params, counts,
     work,
 ) -> int:  # fmt: skip
-    """Index of the first target whose edge from origin is not FREE; len(targets) if none."""
+    """Index of the first target whose edge from origin is not FREE; len(targets) if none.
+    That edge's status goes in work[MAX_NODES, 1] (and, as check_edge leaves it, the t of a
+    touching state in work[MAX_NODES, 0])."""
     for i in range(targets.shape[0]):
         status = check_edge(
             origin, targets[i], frames0, axes, sph, link_i, link_bound, self_pairs, rho_world,
@@ -418,8 +420,29 @@ def first_invalid_edge(
             params, counts, work,
         )  # fmt: skip
         if status != FREE:
+            work[MAX_NODES, 1] = status
             return i
     return targets.shape[0]
+
+
+@numba.njit(cache=True)
+def first_refused_segment(
+    path, start, frames0, axes, sph, link_i, link_bound, self_pairs, rho_world, rho_self,
+    sph_inner, obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp, params, counts,
+    work,
+) -> int:  # fmt: skip
+    """Index of the first segment path[i] -> path[i + 1], i >= start, that is not FREE, its
+    status in work[MAX_NODES, 1] (as first_invalid_edge); n - 1 if none (path (n, 6), n >= 2)."""
+    for i in range(start, path.shape[0] - 1):
+        status = check_edge(
+            path[i], path[i + 1], frames0, axes, sph, link_i, link_bound, self_pairs, rho_world,
+            rho_self, sph_inner, obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp,
+            params, counts, work,
+        )  # fmt: skip
+        if status != FREE:
+            work[MAX_NODES, 1] = status
+            return i
+    return path.shape[0] - 1
 
 
 @numba.njit(cache=True)
@@ -433,15 +456,12 @@ def path_is_free(
             path[0], frames0, axes, sph, link_i, link_bound, self_pairs, obs, grid_f, grid_i,
             cell_start, cell_items, global_items, stamp, params, counts,
         )  # fmt: skip
-    for i in range(path.shape[0] - 1):
-        status = check_edge(
-            path[i], path[i + 1], frames0, axes, sph, link_i, link_bound, self_pairs, rho_world,
-            rho_self, sph_inner, obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp,
-            params, counts, work,
-        )  # fmt: skip
-        if status != FREE:
-            return False
-    return True
+    refused = first_refused_segment(
+        path, 0, frames0, axes, sph, link_i, link_bound, self_pairs, rho_world, rho_self,
+        sph_inner, obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp, params,
+        counts, work,
+    )  # fmt: skip
+    return refused == path.shape[0] - 1
 
 
 @numba.njit(cache=True, inline="always")  # no reference counting per call

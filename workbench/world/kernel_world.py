@@ -330,8 +330,11 @@ class KernelWorld:
         q0 = np.ascontiguousarray(q0, dtype=float)
         q1 = np.ascontiguousarray(q1, dtype=float)
         status = K.check_edge(q0, q1, *self._edge_tail)
-        if status == K.FREE:
-            return True
+        return status == K.FREE or self._exact_says_free(q0, q1, status)
+
+    def _exact_says_free(self, q0: np.ndarray, q1: np.ndarray, status: int) -> bool:
+        """Whether the edge the kernel refused with `status` (its last edge) is free after all
+        on the true shapes."""
         if self._exact is None or status == K.COLLISION:  # COLLISION: the true shapes too
             return False
         # TOUCH or UNCERTIFIED: the true shapes decide; a touching state is looked at first.
@@ -348,7 +351,8 @@ class KernelWorld:
             refused = start + int(K.first_invalid_edge(origin, targets[start:], *self._edge_tail))
             if refused == len(targets):
                 return refused
-            if self._exact is None or not self.is_motion_valid(origin, targets[refused]):
+            status = int(self._work[K.MAX_NODES, 1])  # the kernel's word on the refused edge
+            if not self._exact_says_free(origin, targets[refused], status):
                 return refused
             start = refused + 1
         return len(targets)
@@ -362,7 +366,16 @@ class KernelWorld:
             return bool(K.path_is_free(path, *self._edge_tail))
         if len(path) == 1:
             return self.is_state_valid(path[0])
-        return all(self.is_motion_valid(a, b) for a, b in zip(path[:-1], path[1:], strict=True))
+        start, last = 0, len(path) - 1
+        while start < last:  # one compiled call up to the next segment the kernel refuses
+            refused = int(K.first_refused_segment(path, start, *self._edge_tail))
+            if refused == last:
+                return True
+            status = int(self._work[K.MAX_NODES, 1])
+            if not self._exact_says_free(path[refused], path[refused + 1], status):
+                return False
+            start = refused + 1
+        return True
 
     def clearances(self, q: np.ndarray) -> tuple[float, float]:
         """(world, self) clearance at q (m, margins subtracted; world capped at the search
