@@ -5,8 +5,9 @@ The reference is `RGBDCamera._pack_reference` (numpy, per primitive): the rows a
 bit for bit (the same IEEE operations in the same order: numpy's product of a 3x3 matrix and a
 3-vector, and its dot of two 3-vectors, sum their terms in order from zero, and nothing here
 is contracted into fused multiply-adds), the crops the same up to the last bit of the library
-functions (tan, asin, atan2, hypot) they are computed with, which can move a crop's edge by
-one pixel; a crop keeps a pixel of margin, so the frames are the same (tests/test_raster.py).
+functions (tan, asin, atan2, hypot: raster's `_interval`, the camera's `_interval` compiled)
+they are computed with, which can move a crop's edge by one pixel; a crop keeps a pixel of
+margin, so the frames are the same (tests/test_raster.py).
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import math
 import numba
 import numpy as np
 
-from workbench.kernel.raster import BGR, CAPSULE, DISC, KIND, LABEL, SPHERE, P
+from workbench.kernel.raster import BGR, CAPSULE, DISC, KIND, LABEL, SPHERE, P, _interval
 
 # what `sphere_extent` says besides an extent
 _UNSEEN, _FULL, _EXTENT = 0, 1, 2
@@ -53,18 +54,6 @@ def _dot(a, b):
     for k in range(3):
         s += a[k] * b[k]
     return s
-
-
-@numba.njit(cache=True)
-def _interval(a, z, r, f, c):
-    # RGBDCamera._interval
-    rho = math.hypot(a, z)
-    phi = math.atan2(a, z)
-    half = math.asin(min(1.0, r / rho))
-    lo, hi = phi - half, phi + half
-    p_lo = -np.inf if lo <= -math.pi / 2 else c + f * math.tan(lo)
-    p_hi = np.inf if hi >= math.pi / 2 else c + f * math.tan(hi)
-    return p_lo, p_hi
 
 
 @numba.njit(cache=True)
@@ -106,6 +95,12 @@ def _in_roi(crop, roi):
     crop[0], crop[1] = max(crop[0], roi[0]), min(crop[1], roi[1])
     crop[2], crop[3] = max(crop[2], roi[2]), min(crop[3], roi[3])
     return crop[1] > crop[0] and crop[3] > crop[2]
+
+
+@numba.njit(cache=True)
+def _kept(what, u0, u1, v0, v1, width, height, roi, crop):
+    # the crop of an extent, cut to the region of interest; False if nothing is left
+    return _clip(what, u0, u1, v0, v1, width, height, crop) and _in_roi(crop, roi)
 
 
 @numba.njit(cache=True)
@@ -173,11 +168,9 @@ def pack(cRo, cto, caps, spheres, discs, labels, colors, intr, size, planes, roi
             what = _EXTENT
         u0, u1 = min(ua0, ub0), max(ua1, ub1)
         v0, v1 = min(va0, vb0), max(va1, vb1)
-        if not _clip(what, u0, u1, v0, v1, width, height, crop):
+        if not _kept(what, u0, u1, v0, v1, width, height, roi, crop):
             continue
         in_front = what == _EXTENT
-        if not _in_roi(crop, roi):
-            continue
         row = rows[out]
         _head(row, CAPSULE, label, color)
         row[P : P + 3], row[P + 3 : P + 6], row[P + 6 : P + 9] = p0, p1, ba
@@ -194,7 +187,7 @@ def pack(cRo, cto, caps, spheres, discs, labels, colors, intr, size, planes, roi
         label, color = labels[j], colors[j]
         j += 1
         what, u0, u1, v0, v1 = _sphere_extent(C, r, intr)
-        if not (_clip(what, u0, u1, v0, v1, width, height, crop) and _in_roi(crop, roi)):
+        if not _kept(what, u0, u1, v0, v1, width, height, roi, crop):
             continue
         row = rows[out]
         _head(row, SPHERE, label, color)
@@ -211,7 +204,7 @@ def pack(cRo, cto, caps, spheres, discs, labels, colors, intr, size, planes, roi
         label, color = labels[j], colors[j]
         j += 1
         what, u0, u1, v0, v1 = _sphere_extent(c, r, intr)
-        if not (_clip(what, u0, u1, v0, v1, width, height, crop) and _in_roi(crop, roi)):
+        if not _kept(what, u0, u1, v0, v1, width, height, roi, crop):
             continue
         row = rows[out]
         _head(row, DISC, label, color)

@@ -366,29 +366,29 @@ def _depth(zbuf, d_min, d_max, noise, k, depth):
         return
     j = 0
     for row in range(zbuf.shape[0]):
-        for col in range(zbuf.shape[1]):
-            z = zbuf[row, col]
-            valid = (z >= d_min) & (z <= d_max) & np.isfinite(z)
-            x = np.float64(noise[min(j, n - 1)])
-            value = np.float32(z + x * (k * z * z))
-            depth[row, col] = value if valid else np.float32(0.0)
-            j += valid
+        j = _depth_row(zbuf, row, d_min, d_max, noise, k, depth, j)
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _depth_row(zbuf, row, d_min, d_max, noise, k, depth, j):
+    # one row of the noisy pass, its first valid pixel taking noise[j]; returns the j after it
+    n = noise.shape[0]
+    for col in range(zbuf.shape[1]):
+        z = zbuf[row, col]
+        valid = (z >= d_min) & (z <= d_max) & np.isfinite(z)
+        x = np.float64(noise[min(j, n - 1)])
+        value = np.float32(z + x * (k * z * z))
+        depth[row, col] = value if valid else np.float32(0.0)
+        j += valid
+    return j
 
 
 @numba.njit(cache=True, error_model="numpy")
 def _depth_rows(zbuf, d_min, d_max, noise, k, depth, starts, first, stride):
     # `_depth` over rows first, first + stride, ...: row r's first valid pixel takes
     # noise[starts[r]] (the valid pixels before it, row-major), the same normal as in `_depth`
-    n = noise.shape[0]
     for row in range(first, zbuf.shape[0], stride):
-        j = starts[row]
-        for col in range(zbuf.shape[1]):
-            z = zbuf[row, col]
-            valid = (z >= d_min) & (z <= d_max) & np.isfinite(z)
-            x = np.float64(noise[min(j, n - 1)])
-            value = np.float32(z + x * (k * z * z))
-            depth[row, col] = value if valid else np.float32(0.0)
-            j += valid
+        _depth_row(zbuf, row, d_min, d_max, noise, k, depth, starts[row])
 
 
 @numba.njit(cache=True, error_model="numpy", parallel=True)

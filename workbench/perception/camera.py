@@ -110,20 +110,21 @@ def _cos(p: np.ndarray, n: np.ndarray) -> np.ndarray:
     return np.abs(np.einsum("ij,ij->i", n, p)) / np.linalg.norm(p, axis=1)
 
 
+def _cut_to(crop, roi):
+    """A crop (row0, row1, col0, col1) cut to `roi` (None: the whole image); None if it is None
+    or nothing is left."""
+    if crop is None or roi is None:
+        return crop
+    crop = (max(crop[0], roi[0]), min(crop[1], roi[1]), max(crop[2], roi[2]), min(crop[3], roi[3]))
+    return None if crop[1] <= crop[0] or crop[3] <= crop[2] else crop
+
+
 def _add_row(rows: list, crops: list, roi, kind: int, label: int, bgr, crop, params) -> None:
     """Append a primitive's raster row and crop, the crop cut to `roi` (None: the whole
     image); nothing if the crop is None or empty."""
     from workbench.kernel import raster as k
 
-    if crop is not None and roi is not None:
-        crop = (
-            max(crop[0], roi[0]),
-            min(crop[1], roi[1]),
-            max(crop[2], roi[2]),
-            min(crop[3], roi[3]),
-        )
-        if crop[1] <= crop[0] or crop[3] <= crop[2]:
-            crop = None
+    crop = _cut_to(crop, roi)
     if crop is None:
         return
     row = np.zeros(k.PRIM_COLUMNS)
@@ -585,15 +586,7 @@ class RGBDCamera:
         color[:] = opt.background_bgr
 
         def draw(crop, hit, label: int, bgr) -> None:
-            if crop is not None and roi is not None:
-                crop = (
-                    max(crop[0], roi[0]),
-                    min(crop[1], roi[1]),
-                    max(crop[2], roi[2]),
-                    min(crop[3], roi[3]),
-                )
-                if crop[1] <= crop[0] or crop[3] <= crop[2]:
-                    crop = None
+            crop = _cut_to(crop, roi)
             if crop is None:
                 return
             t, normal = hit(crop)
