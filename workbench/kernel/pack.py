@@ -24,20 +24,8 @@ _UNSEEN, _FULL, _EXTENT = 0, 1, 2
 
 
 @numba.njit(cache=True, inline="always")
-def _to_camera(cRo, cto, x, y, z):
-    # cRo @ p + cto, each row's terms summed in order from zero (numpy's 3x3 @ 3)
-    out = np.empty(3)
-    for r in range(3):
-        s = 0.0
-        s += cRo[r, 0] * x
-        s += cRo[r, 1] * y
-        s += cRo[r, 2] * z
-        out[r] = s + cto[r]
-    return out
-
-
-@numba.njit(cache=True, inline="always")
 def _rotate(cRo, x, y, z):
+    # cRo @ p, each row's terms summed in order from zero (numpy's 3x3 @ 3)
     out = np.empty(3)
     for r in range(3):
         s = 0.0
@@ -45,6 +33,15 @@ def _rotate(cRo, x, y, z):
         s += cRo[r, 1] * y
         s += cRo[r, 2] * z
         out[r] = s
+    return out
+
+
+@numba.njit(cache=True, inline="always")
+def _to_camera(cRo, cto, x, y, z):
+    # cRo @ p + cto, the sum added after the product as numpy does
+    out = _rotate(cRo, x, y, z)
+    for r in range(3):
+        out[r] += cto[r]
     return out
 
 
