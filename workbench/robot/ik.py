@@ -8,6 +8,7 @@ coincides with DH frame 6. `workbench.robot.ur3` checks this against pinocchio i
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -199,6 +200,51 @@ def _unique(solutions: np.ndarray, tol: float = 1e-9) -> np.ndarray:
         if not any(close[i, k] for k in keep):
             keep.append(i)
     return solutions[keep]
+
+
+def solve_ik_within_limits(
+    base_M_tool0: np.ndarray,
+    q_ref: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    dh: DHParameters = UR3_DH,
+    q6_if_singular: float = 0.0,
+) -> np.ndarray:
+    """`solve_ik` and then `nearest_within_limits` of each solution, the ones with a joint
+    that has no equivalent within its limits left out: (k, 6), in `solve_ik`'s order. Compiled
+    (workbench.kernel.ik), the same rows bit for bit as those two functions, its reference."""
+    from workbench.kernel import ik as compiled
+
+    T06 = BASE_LINK_M_DH_BASE @ np.asarray(base_M_tool0, dtype=float)
+    solutions = np.empty((8, 6))
+    count = compiled.solve(
+        T06, *_compiled_constants(dh), q6_if_singular, _SINGULAR, 1e-9, 2.0, solutions
+    )
+    out = np.empty((count, 6))
+    kept = compiled.unique_within_limits(
+        solutions,
+        count,
+        np.asarray(q_ref, dtype=np.float64),
+        np.asarray(lower, dtype=np.float64),
+        np.asarray(upper, dtype=np.float64),
+        1e-9,
+        out,
+    )
+    return out[:kept]
+
+
+@functools.cache
+def _compiled_constants(dh: DHParameters) -> tuple:
+    """The DH arrays the compiled solver reads: d, a, cos and sin of the twists, and a2**2,
+    a3**2 squared as Python squares floats (libm's pow)."""
+    return (
+        np.array(dh.d, dtype=np.float64),
+        np.array(dh.a, dtype=np.float64),
+        np.array([math.cos(x) for x in dh.alpha]),
+        np.array([math.sin(x) for x in dh.alpha]),
+        dh.a[1] ** 2,
+        dh.a[2] ** 2,
+    )
 
 
 def nearest_within_limits(

@@ -13,7 +13,12 @@ import numpy as np
 import pinocchio as pin
 
 from workbench.resources import asset_path
-from workbench.robot.ik import nearest_within_limits, rigid_inverse, solve_ik
+from workbench.robot.ik import (
+    nearest_within_limits,
+    rigid_inverse,
+    solve_ik,
+    solve_ik_within_limits,
+)
 
 ASSETS = asset_path("ur3")  # the repository's assets/ur3, shipped inside the package
 URDF_PATH = ASSETS / "ur3.urdf"
@@ -158,15 +163,26 @@ class UR3:
     def ik(self, oMf: np.ndarray, frame: str = TOOL0) -> np.ndarray:
         """All closed-form solutions (k, 6), k <= 8, wrapped to (-pi, pi], placing `frame` at
         the world pose oMf. `frame` must be fixed to tool0 (tool0, camera, tcp, gripper)."""
+        return solve_ik(self._base_M_tool0(oMf, frame))
+
+    def _base_M_tool0(self, oMf: np.ndarray, frame: str) -> np.ndarray:
+        """tool0's pose in base_link that puts `frame` (fixed to tool0) at the world pose oMf."""
         oMtool0 = np.asarray(oMf, dtype=float) @ rigid_inverse(self.fixed_transform(TOOL0, frame))
-        base_M_tool0 = rigid_inverse(self.base) @ oMtool0
-        return solve_ik(base_M_tool0)
+        return rigid_inverse(self.base) @ oMtool0
 
     def ik_within_limits(
         self, oMf: np.ndarray, q_ref: np.ndarray, frame: str = TOOL0
     ) -> np.ndarray:
         """IK solutions (k, 6) shifted by multiples of 2*pi to lie within the joint limits as
         near q_ref as possible, sorted by distance to q_ref (Euclidean in joint space)."""
+        q_ref = np.asarray(q_ref, dtype=float)
+        out = solve_ik_within_limits(self._base_M_tool0(oMf, frame), q_ref, self.lower, self.upper)
+        return out[np.argsort(np.linalg.norm(out - q_ref, axis=1), kind="stable")]
+
+    def _ik_within_limits_reference(
+        self, oMf: np.ndarray, q_ref: np.ndarray, frame: str = TOOL0
+    ) -> np.ndarray:
+        """`ik_within_limits` through the plain-Python solver (the compiled one's reference)."""
         q_ref = np.asarray(q_ref, dtype=float)
         shifted = [
             s
