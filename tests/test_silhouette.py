@@ -55,7 +55,7 @@ def test_pixels_with_depth_match_numpy_s_nonzero(blob, data):
     np.testing.assert_array_equal(cols, ref_cols)
 
 
-def test_detections_on_orchard_frames_are_the_numpy_reference_s(monkeypatch):
+def test_detections_on_orchard_frames_are_the_reference_s(monkeypatch):
     from workbench.perception import detect
     from workbench.perception.camera import RGBDCamera, look_at
     from workbench.robot import CAMERA, UR3
@@ -70,6 +70,7 @@ def test_detections_on_orchard_frames_are_the_numpy_reference_s(monkeypatch):
         for s, rng in ((0.0, np.random.default_rng(1)), (0.5, np.random.default_rng(2)))
     ]
     compiled = [detect.detect_fruit(f.color, f.depth, scene.intrinsics) for f in frames]
+    monkeypatch.setattr(detect, "red_mask", detect._red_mask_reference)
     monkeypatch.setattr(detect.silhouette, "silhouette_edges", _edges_reference)
     monkeypatch.setattr(
         detect.silhouette, "pixels_with_depth", lambda blob, z: np.nonzero(blob & (z > 0))
@@ -79,3 +80,39 @@ def test_detections_on_orchard_frames_are_the_numpy_reference_s(monkeypatch):
         assert a.found and b.found
         np.testing.assert_array_equal(a.uv, b.uv)
         assert (a.depth, a.edge_points, a.area_px) == (b.depth, b.edge_points, b.area_px)
+
+
+def test_red_mask_is_opencvs_two_bands_on_every_colour():
+    from workbench.perception.detect import DetectOptions, _red_mask_reference, red_mask
+
+    code = np.arange(1 << 24, dtype=np.uint32)  # every BGR colour once
+    image = np.stack([code >> 16, (code >> 8) & 255, code & 255], axis=-1).astype(np.uint8)
+    image = image.reshape(4096, 4096, 3)
+    for options in (
+        DetectOptions(),
+        DetectOptions(hue_low_max=0, hue_high_min=179, s_min=0, v_min=0),
+        DetectOptions(hue_low_max=20, hue_high_min=150, s_min=255, v_min=255),
+    ):
+        expected = _red_mask_reference(image, options)
+        assert 0 < np.count_nonzero(expected) < expected.size
+        np.testing.assert_array_equal(red_mask(image, options), expected)
+
+
+def test_a_float32_depth_image_gives_the_float64_detection():
+    from workbench.perception import detect
+    from workbench.perception.camera import RGBDCamera, look_at
+    from workbench.robot import CAMERA, UR3
+    from workbench.scene import random_scene
+
+    scene, robot = random_scene(7), UR3()
+    eye = robot.frame_pose(np.asarray(scene.robot.start), CAMERA)[:3, 3]
+    centre = np.asarray(scene.target.center)
+    frame = RGBDCamera(scene.intrinsics).render(
+        scene, look_at(eye + 0.6 * (centre - eye), centre, up=(0, 0, 1)), np.random.default_rng(3)
+    )
+    assert frame.depth.dtype == np.float32
+    a = detect.detect_fruit(frame.color, frame.depth, scene.intrinsics)
+    b = detect.detect_fruit(frame.color, frame.depth.astype(np.float64), scene.intrinsics)
+    assert a.found and b.found and a.occluded_edge_fraction == b.occluded_edge_fraction
+    np.testing.assert_array_equal(a.uv, b.uv)
+    np.testing.assert_array_equal(a.center_cam, b.center_cam)

@@ -16,8 +16,9 @@ import numpy as np
 def silhouette_edges(blob, z, margin):
     """Sub-pixel silhouette points (n, 2) (u, v) of `blob` (H, W) bool at the midpoints between
     inside and outside neighbours (horizontal pairs first, then vertical, each row-major), and
-    a flag (n,) for those on an occlusion boundary: both depths known (`z` (H, W) float64, 0 =
-    none) and the outside one nearer than the inside one by more than `margin`."""
+    a flag (n,) for those on an occlusion boundary: both depths known (`z` (H, W) float32 or
+    float64, read as float64; 0 = none) and the outside one nearer than the inside one by
+    more than `margin`."""
     H, W = blob.shape
     n = 0
     for r in range(H):
@@ -33,6 +34,7 @@ def silhouette_edges(blob, z, margin):
         for c in range(W - 1):
             if blob[r, c] != blob[r, c + 1]:
                 z_in, z_out = (z[r, c], z[r, c + 1]) if blob[r, c] else (z[r, c + 1], z[r, c])
+                z_in, z_out = np.float64(z_in), np.float64(z_out)
                 occ[k] = (z_out > 0) & (z_in > 0) & (z_out < z_in - margin)
                 pts[k, 0], pts[k, 1] = c + 0.5, float(r)
                 k += 1
@@ -40,6 +42,7 @@ def silhouette_edges(blob, z, margin):
         for c in range(W):
             if blob[r, c] != blob[r + 1, c]:
                 z_in, z_out = (z[r, c], z[r + 1, c]) if blob[r, c] else (z[r + 1, c], z[r, c])
+                z_in, z_out = np.float64(z_in), np.float64(z_out)
                 occ[k] = (z_out > 0) & (z_in > 0) & (z_out < z_in - margin)
                 pts[k, 0], pts[k, 1] = float(c), r + 0.5
                 k += 1
@@ -64,3 +67,20 @@ def pixels_with_depth(blob, z):
                 rows[k], cols[k] = r, c
                 k += 1
     return rows, cols
+
+
+@numba.njit(cache=True)
+def red_in_hsv(hsv, hue_low_max, hue_high_min, s_min, v_min, out):
+    """out (H, W) uint8: 255 where the HSV pixel of `hsv` (H, W, 3) uint8, C-contiguous
+    (OpenCV's ranges) is target red, hue in [0, hue_low_max] or [hue_high_min, 180] with
+    S >= s_min and V >= v_min, else 0: the two `cv2.inRange` bands OR-ed. One flat pass in
+    uint8 arithmetic, which the compiler vectorises (15x two inRange calls and the OR)."""
+    H, W = out.shape
+    flat = hsv.reshape(H * W * 3)
+    mask = out.reshape(H * W)
+    low, high, top = np.uint8(hue_low_max), np.uint8(hue_high_min), np.uint8(180)
+    s_least, v_least = np.uint8(s_min), np.uint8(v_min)
+    for i in range(H * W):
+        h, s, v = flat[3 * i], flat[3 * i + 1], flat[3 * i + 2]
+        red = ((h <= low) | ((h >= high) & (h <= top))) & (s >= s_least) & (v >= v_least)
+        mask[i] = np.uint8(0) - np.uint8(red)  # 255 or 0

@@ -101,7 +101,17 @@ class Detection:
 
 
 def red_mask(color: np.ndarray, options: DetectOptions) -> np.ndarray:
-    """(H, W) uint8 mask (255 = target red) of a BGR image (H, W, 3)."""
+    """(H, W) uint8 mask (255 = target red) of a BGR image (H, W, 3): OpenCV's HSV, then both
+    hue bands in one compiled pass (`_red_mask_reference`'s two cv2.inRange bands, OR-ed)."""
+    hsv = cv2.cvtColor(color, cv2.COLOR_BGR2HSV)
+    out = np.empty(hsv.shape[:2], dtype=np.uint8)
+    o = options
+    silhouette.red_in_hsv(hsv, o.hue_low_max, o.hue_high_min, o.s_min, o.v_min, out)
+    return out
+
+
+def _red_mask_reference(color: np.ndarray, options: DetectOptions) -> np.ndarray:
+    """`red_mask` with OpenCV alone: two cv2.inRange bands, OR-ed."""
     hsv = cv2.cvtColor(color, cv2.COLOR_BGR2HSV)
     lo = cv2.inRange(hsv, (0, options.s_min, options.v_min), (options.hue_low_max, 255, 255))
     hi = cv2.inRange(hsv, (options.hue_high_min, options.s_min, options.v_min), (180, 255, 255))
@@ -112,6 +122,7 @@ def _edges_reference(blob: np.ndarray, depth: np.ndarray, margin: float):
     """Sub-pixel silhouette points (n, 2) (u, v) at the midpoints between inside and outside
     pixels, and a flag (n,) for those on an occlusion boundary. The numpy reference of the
     compiled `workbench.kernel.silhouette.silhouette_edges` that `detect_fruit` uses."""
+    depth = np.asarray(depth, dtype=np.float64)  # a float32 image is compared in float64
     pts, occ = [], []
     for axis in (1, 0):  # horizontal neighbours, then vertical
         a = blob[:, :-1] if axis == 1 else blob[:-1, :]
@@ -182,7 +193,7 @@ def detect_fruit(
     cv2.drawContours(filled, [contour], -1, 255, thickness=-1, offset=(-x0, -y0))
     # Holes (an occluder inside the outline) stay holes: their edges are occlusion boundaries.
     blob = (filled > 0) & (mask[y0:y1, x0:x1] > 0)
-    z = depth[y0:y1, x0:x1].astype(np.float64)
+    z = np.ascontiguousarray(depth[y0:y1, x0:x1])  # float32 as rendered: read as float64
     pts, occluded = silhouette.silhouette_edges(blob, z, float(opt.occlusion_margin_m))
     pts += (x0 + col0, y0 + row0)
     good = pts[~occluded]
