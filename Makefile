@@ -14,6 +14,9 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip uninstall --quiet --yes workbench 2>/dev/null || true  # the old dist name
 	$(BIN)/python -m pip install --quiet -e ".[test,peers]"
+	# an editable install leaves the sources uncompiled; where PYTHONDONTWRITEBYTECODE is set
+	# (this machine) every command would compile its ~75 modules again (0.1 s of start-up)
+	$(BIN)/python -m compileall -q workbench assets
 	touch $(STAMP)
 
 run: install
