@@ -203,52 +203,120 @@ def _pick(
     phase: _Phases,
     params: dict[str, Any],
 ) -> PickResult:
-    progress = phase.callback
     if method not in METHODS:
         raise ValueError(f"method: {method!r} is not one of {', '.join(METHODS)}")
-    opt = options or PickOptions()
-    planner = "irrt" if method == "vs-irrt" else method
-    planner_kw, endpoint_kw, smoothing_kw, timing_kw, pipeline_kw = split_params(params)
-    world_type = checker_class(pipeline_kw.get("checker", DEFAULT_CHECKER))
-    planner_options = planners.make_options(planner, **planner_kw)
-    endpoint_options = EndpointOptions(**endpoint_kw)
-    smoothing, timing = SmoothingOptions(**smoothing_kw), TimingOptions(**timing_kw)
-
-    rng = np.random.default_rng(seed)
-    errors = opt.errors.sample(rng)
-    robot = make_robot(scene)
-    arm = TrueArm(robot, errors)
-    judge = ArmWorld.from_scene(scene, robot.copy(), resolution=opt.resolution / 2)
-    true_center = np.asarray(scene.target.center, dtype=float)
-    q0 = np.asarray(scene.robot.start, dtype=float)
-    noise_rng = rng if opt.errors.depth_noise else None
-    trial = _Trial(
-        method=method,
-        seed=seed,
-        arm=arm,
-        judge=judge,
-        true_center=true_center,
-        tolerance=opt.success_tol_m,
-    )
+    run = _Picking(scene, method, seed, options or PickOptions(), params)
 
     # 1. Perceive from the start; the estimate places what is seen with the believed pose.
     phase("perceive")
-    seen = perceive(
-        scene,
-        arm.frame_pose(q0, CAMERA),
-        arm.believed_pose(q0, CAMERA),
-        noise_rng,
-        cloud=CloudOptions(voxel=opt.voxel),
-    )
-    if seen.fruit_center is None:
-        return trial.failed(PickFailure.FRUIT_LOST, perception=seen, errors=errors)
-    estimated = scene.with_target(tuple(seen.fruit_center))
+    if not run.perceive():
+        return run.trial.failed(PickFailure.FRUIT_LOST, perception=run.seen, errors=run.errors)
 
-    def planner_world(estimate: Scene, near: np.ndarray):
-        # the planner's world: the known scene with the target where it is believed (or the
-        # start image's octree), its margins not asked near `near`, where the arm starts
-        world = world_type(
-            robot,
+    # 2-3. X_end around the estimated centre, then plan, shorten, smooth, time. A planner
+    # that exhausts its share of the budget gets a fresh X_end (another sample of the shell),
+    # up to `endpoint_tries` candidates (workbench.api.solve); every try counts in the pick.
+    phase("plan")
+    t0 = time.perf_counter()
+    plan = run.plan_to(run.estimated, run.world, run.q0, run.start_endpoints(), t0)
+    trial = replace(
+        run.trial,
+        plan=plan,
+        planning_time=_plan_seconds(plan),
+        perception=run.seen,
+        errors=run.errors,
+    )
+    if not plan.success:
+        return trial.failed(PickFailure.PLANNING_FAILED)
+
+    # 4. Execute the timed path with the true joint angles, judged against the true scene.
+    phase("execute")
+    if not trial.executes_freely(plan.trajectory[:, 1:]):
+        return trial.failed(PickFailure.COLLISION, collided=True, execution=plan.trajectory)
+    if method == "vs-irrt":
+        return _servo_and_slide(run, trial, plan.trajectory, phase)
+    return _open_loop(run, trial, plan.trajectory, phase)
+
+
+class _Picking:
+    """One trial's set-up (options, the seeded generator, the robot with its sampled errors)
+    and, once it has perceived, the worlds its plans and approaches are checked in, with the
+    steps that use them: X_end candidates, plans, re-plans."""
+
+    def __init__(
+        self, scene: Scene, method: str, seed: int, opt: PickOptions, params: dict[str, Any]
+    ) -> None:
+        self.scene, self.opt, self.params, self.seed = scene, opt, params, seed
+        self.planner = "irrt" if method == "vs-irrt" else method
+        planner_kw, endpoint_kw, smoothing_kw, timing_kw, pipeline_kw = split_params(params)
+        self.world_type = checker_class(pipeline_kw.get("checker", DEFAULT_CHECKER))
+        self.planner_options = planners.make_options(self.planner, **planner_kw)
+        self.endpoint_options = EndpointOptions(**endpoint_kw)
+        self.smoothing, self.timing = SmoothingOptions(**smoothing_kw), TimingOptions(**timing_kw)
+        self.tries = endpoint_kw.get("endpoint_tries", opt.endpoint_tries)
+
+        self.rng = np.random.default_rng(seed)
+        self.errors = opt.errors.sample(self.rng)
+        self.robot = make_robot(scene)
+        self.arm = TrueArm(self.robot, self.errors)
+        self.judge = ArmWorld.from_scene(scene, self.robot.copy(), resolution=opt.resolution / 2)
+        self.q0 = np.asarray(scene.robot.start, dtype=float)
+        self.noise_rng = self.rng if opt.errors.depth_noise else None
+        self.d_bar = float(self.robot.camera_M_tcp[2, 3])  # the TCP at the fruit centre
+        self.trial = _Trial(
+            method=method,
+            seed=seed,
+            arm=self.arm,
+            judge=self.judge,
+            true_center=np.asarray(scene.target.center, dtype=float),
+            tolerance=opt.success_tol_m,
+        )
+
+    def perceive(self) -> bool:
+        """Look from the start; False when the fruit is not seen. Then the estimate and its
+        worlds: the planner's, the approach corridor's (X_end is accepted only if the straight
+        camera line from it to the picking pose is free there, the target to be grasped
+        removed) and the final slide's (the same at `slide_margin`)."""
+        opt, scene = self.opt, self.scene
+        self.seen = perceive(
+            scene,
+            self.arm.frame_pose(self.q0, CAMERA),
+            self.arm.believed_pose(self.q0, CAMERA),
+            self.noise_rng,
+            cloud=CloudOptions(voxel=opt.voxel),
+        )
+        if self.seen.fruit_center is None:
+            return False
+        self.estimated = scene.with_target(tuple(self.seen.fruit_center))
+        self.world = self.planner_world(self.estimated, self.q0)
+        self.corridor = self._without_target(opt.margin)
+        self.slide_world = self._without_target(opt.slide_margin)
+        return True
+
+    def _without_target(self, margin: float | None = None):
+        """The estimated scene's world without the target (and, perceived, the octree of the
+        start image without the points on the fruit)."""
+        kw = {} if margin is None else {"margin": margin}
+        world = self.world_type.from_scene(
+            self.estimated,
+            self.robot.copy(),
+            resolution=self.opt.resolution,
+            include_target=False,
+            **kw,
+        )
+        if self.opt.world != "perceived":
+            return world
+        seen = self.seen
+        keep = np.linalg.norm(seen.points_world - seen.fruit_center, axis=1) > (
+            self.scene.target.radius + self.opt.voxel
+        )
+        return world.with_octree(seen.points_world[keep], voxel=self.opt.voxel)
+
+    def planner_world(self, estimate: Scene, near: np.ndarray):
+        """The planner's world: the known scene with the target where it is believed (or the
+        start image's octree), its margins not asked near `near`, where the arm starts."""
+        opt = self.opt
+        world = self.world_type(
+            self.robot,
             scene_obstacles(estimate),
             resolution=opt.resolution,
             margin=opt.margin,
@@ -257,34 +325,16 @@ def _pick(
             exempt_radius=EXEMPT_RADIUS,
         )
         if opt.world == "perceived":
-            world = world.with_octree(seen.points_world, voxel=opt.voxel)
+            world = world.with_octree(self.seen.points_world, voxel=opt.voxel)
         return world
 
-    world = planner_world(estimated, q0)
+    def approachable_in(self, free_world, center: np.ndarray | None = None):
+        """X_end q is accepted when its straight camera line to the picking pose at `center`
+        (the estimate's by default) is free in `free_world`."""
+        center = self.seen.fruit_center if center is None else center
 
-    # The approach corridor: X_end is accepted only if the straight camera line from it to
-    # the picking pose is free in the planner's world with the target (to be grasped) removed.
-    d_bar = float(robot.camera_M_tcp[2, 3])  # the TCP at the fruit centre
-    corridor = world_type.from_scene(
-        estimated, robot.copy(), resolution=opt.resolution, include_target=False, margin=opt.margin
-    )
-    slide_world = world_type.from_scene(
-        estimated,
-        robot.copy(),
-        resolution=opt.resolution,
-        include_target=False,
-        margin=opt.slide_margin,
-    )
-    if opt.world == "perceived":
-        keep = np.linalg.norm(seen.points_world - seen.fruit_center, axis=1) > (
-            scene.target.radius + opt.voxel
-        )
-        corridor = corridor.with_octree(seen.points_world[keep], voxel=opt.voxel)
-        slide_world = slide_world.with_octree(seen.points_world[keep], voxel=opt.voxel)
-
-    def approachable_in(free_world, center=seen.fruit_center):
         def approachable(q: np.ndarray) -> bool:
-            line = cartesian_approach(robot, q, center, d_bar)
+            line = cartesian_approach(self.robot, q, center, self.d_bar)
             return line is not None and all(
                 free_world.is_motion_valid(a, b)
                 for a, b in zip(np.vstack([q, line])[:-1], line, strict=True)
@@ -292,225 +342,226 @@ def _pick(
 
         return approachable
 
-    def slide_from(center):
-        # X_end from which some final slide (turns included: free_slide) is free
+    def slide_from(self, center: np.ndarray):
+        """X_end q is accepted when some final slide (turns included: free_slide) is free."""
+
         def slides(q: np.ndarray) -> bool:
-            return free_slide(robot, q, center, d_bar, slide_world.is_motion_valid) is not None
+            return (
+                free_slide(self.robot, q, center, self.d_bar, self.slide_world.is_motion_valid)
+                is not None
+            )
 
         return slides
 
-    # 2-3. X_end around the estimated centre, then plan, shorten, smooth, time. A planner
-    # that exhausts its share of the budget gets a fresh X_end (another sample of the shell),
-    # up to `endpoint_tries` candidates (workbench.api.solve); every try counts in the pick.
-    def endpoints_by(estimate: Scene, world, q_from: np.ndarray, accepts):
-        # X_end candidates from the first of `accepts` (tried in turn) that gives one
+    def endpoints_by(self, estimate: Scene, world, q_from: np.ndarray, accepts):
+        """X_end candidates from the first of `accepts` (tried in turn) that gives one."""
         for accept in accepts:
             endpoints = endpoint_sequence(
-                estimate, robot, world.is_state_valid, q_from, rng, endpoint_options, accept=accept
+                estimate,
+                self.robot,
+                world.is_state_valid,
+                q_from,
+                self.rng,
+                self.endpoint_options,
+                accept=accept,
             )
             if endpoints[0].success:
                 break
         return endpoints
 
-    phase("plan")
-    t0 = time.perf_counter()
-    # [decision] issue-13: in a dense cluster no approach corridor may keep the planner's
-    # margin from every neighbour; X_end is then sought again with the corridor at the
-    # slide's clearance (`slide_margin`), the one the final slide is held to anyway.
-    endpoints = endpoints_by(
-        estimated, world, q0, (approachable_in(corridor), approachable_in(slide_world))
-    )
+    def start_endpoints(self):
+        """The first plan's X_end candidates.
 
-    def line_of_sight() -> Endpoint:
-        # Along the line the fruit was seen along from the start (line_of_sight_endpoint),
-        # its corridor only required to be free of contact: the start's centre estimate is off
-        # by 3-10 mm in a dense cluster, enough to close a corridor with clearance that is
-        # open. The servo refines the estimate and the final slide is checked against it, at
-        # `slide_margin`, before it is committed (free_slide below).
-        touch_world = world_type.from_scene(
-            estimated, robot.copy(), resolution=opt.resolution, include_target=False
+        [decision] issue-13: in a dense cluster no approach corridor may keep the planner's
+        margin from every neighbour; X_end is then sought again with the corridor at the
+        slide's clearance (`slide_margin`), the one the final slide is held to anyway. When
+        the shell gives none, the line-of-sight X_end is the first; when it gives one, the
+        line-of-sight one is the last candidate, which the planner gets if the shell's tries
+        exhaust their shares (in a dense cluster a shell X_end can sit in a pocket the planner
+        cannot reach, and the shell, which needed many positions for one, seldom gives
+        another: the shares of candidates it cannot give go to the last)."""
+        endpoints = self.endpoints_by(
+            self.estimated,
+            self.world,
+            self.q0,
+            (self.approachable_in(self.corridor), self.approachable_in(self.slide_world)),
         )
-        if opt.world == "perceived":
-            touch_world = touch_world.with_octree(seen.points_world[keep], voxel=opt.voxel)
+        if not endpoints[0].success:
+            first = self.line_of_sight()
+            return endpoints.with_first(first) if first.success else endpoints
+        if self.tries > 1:
+            return _LastResort(endpoints, self.tries - 1, self.line_of_sight)
+        return endpoints
+
+    def line_of_sight(self) -> Endpoint:
+        """X_end along the line the fruit was seen along from the start
+        (line_of_sight_endpoint), its corridor only required to be free of contact: the
+        start's centre estimate is off by 3-10 mm in a dense cluster, enough to close a
+        corridor with clearance that is open. The servo refines the estimate and the final
+        slide is checked against it, at `slide_margin`, before it is committed (free_slide)."""
+        touch_world = self._without_target()
         return line_of_sight_endpoint(
-            estimated,
-            robot,
-            world.is_state_valid,
-            q0,
-            arm.believed_pose(q0, CAMERA),
-            endpoint_options,
-            accept=approachable_in(touch_world),
-            pick_distance=d_bar,
+            self.estimated,
+            self.robot,
+            self.world.is_state_valid,
+            self.q0,
+            self.arm.believed_pose(self.q0, CAMERA),
+            self.endpoint_options,
+            accept=self.approachable_in(touch_world),
+            pick_distance=self.d_bar,
             pick_valid=touch_world.is_state_valid,
         )
 
-    tries = endpoint_kw.get("endpoint_tries", opt.endpoint_tries)
-    if not endpoints[0].success:
-        first = line_of_sight()
-        if first.success:
-            endpoints = endpoints.with_first(first)
-    elif tries > 1:
-        # [decision] issue-13: the shell gave the first X_end; the last candidate is the
-        # line-of-sight one, which the planner gets if the shell's tries exhaust their shares
-        # (in a dense cluster a shell X_end can sit in a pocket the planner cannot reach, and
-        # the shell, which needed many positions for one, seldom gives another: the shares of
-        # candidates it cannot give go to the last).
-        endpoints = _LastResort(endpoints, tries - 1, line_of_sight)
-
-    def plan_to(estimate: Scene, world, start: np.ndarray, endpoints, t0: float) -> PlanResult:
+    def plan_to(self, estimate: Scene, world, start: np.ndarray, endpoints, t0: float):
         problem = Problem(
             scene=estimate,
             world=world,
-            world_kind=opt.world,
-            space=arm_space(robot),
+            world_kind=self.opt.world,
+            space=arm_space(self.robot),
             start=np.asarray(start, dtype=float),
             endpoint=endpoints[0],
             endpoint_time_s=time.perf_counter() - t0,
             endpoints=endpoints,
-            endpoint_tries=tries,
-            try_growth=endpoint_options.try_growth,
+            endpoint_tries=self.tries,
+            try_growth=self.endpoint_options.try_growth,
         )
         return solve(
             problem,
-            planner,
-            planner_options,
-            smoothing,
-            rng,
-            timing=timing,
-            seed=seed,
-            params=params,
+            self.planner,
+            self.planner_options,
+            self.smoothing,
+            self.rng,
+            timing=self.timing,
+            seed=self.seed,
+            params=self.params,
         )
 
-    def replan(estimate: Scene, q_from: np.ndarray, accepts) -> PlanResult:
-        # from q_from to an X_end around the target of `estimate`, accepted by the first of
-        # `accepts` that gives one
-        world = planner_world(estimate, q_from)
+    def replan(self, estimate: Scene, q_from: np.ndarray, accepts) -> PlanResult:
+        """From q_from to an X_end around the target of `estimate`, accepted by the first of
+        `accepts` that gives one."""
+        world = self.planner_world(estimate, q_from)
         t0 = time.perf_counter()
-        return plan_to(estimate, world, q_from, endpoints_by(estimate, world, q_from, accepts), t0)
+        endpoints = self.endpoints_by(estimate, world, q_from, accepts)
+        return self.plan_to(estimate, world, q_from, endpoints, t0)
 
-    plan = plan_to(estimated, world, q0, endpoints, t0)
-    trial = replace(
-        trial, plan=plan, planning_time=_plan_seconds(plan), perception=seen, errors=errors
+
+def _servo_and_slide(
+    run: _Picking, trial: _Trial, trajectory: np.ndarray, phase: _Phases
+) -> PickResult:
+    """VS-IRRT's approach: servo until the fruit is centred at the nearest depth at which it
+    still fits in the image, then slide the last stretch along the (now aligned) optical axis;
+    when no slide is free, plan again from there (up to `replans` times)."""
+    opt, robot, scene, arm = run.opt, run.robot, run.scene, run.arm
+    d_servo = servo_depth(scene.intrinsics, scene.target.radius)
+    loop = replace(
+        opt.servo,
+        controller=replace(opt.servo.controller, d_bar=d_servo),
+        fruit_radius_m=opt.servo.fruit_radius_m or scene.target.radius,
     )
-    if not plan.success:
-        return trial.failed(PickFailure.PLANNING_FAILED)
+    # [decision] issue-13: the servo's steps are guarded by the known scene (without the
+    # target, at the planner's margin, as the planned path was): in a dense cluster the
+    # servo's unplanned path can pass nearer a neighbour than the joint error allows. A step
+    # the guard refuses is not taken; the servo stops there (BLOCKED) and the final slide,
+    # checked as below, starts from where it stopped.
+    status_failure = {
+        ServoStatus.TIMEOUT: PickFailure.SERVO_TIMEOUT,
+        ServoStatus.COLLISION: PickFailure.COLLISION,
+        ServoStatus.FRUIT_LOST: PickFailure.FRUIT_LOST,
+    }
+    executed, x_end_q, servo_time = trajectory, trajectory[-1, 1:], 0.0
 
-    # 4. Execute the timed path with the true joint angles, judged against the true scene.
-    phase("execute")
-    trajectory = plan.trajectory
-    if not trial.executes_freely(trajectory[:, 1:]):
-        return trial.failed(PickFailure.COLLISION, collided=True, execution=trajectory)
-    q_end = trajectory[-1, 1:]
-
-    if method == "vs-irrt":
-        # Servo until the fruit is centred at the nearest depth at which it still fits in the
-        # image, then slide the last stretch along the (now aligned) optical axis.
-        d_servo = servo_depth(scene.intrinsics, scene.target.radius)
-        loop = replace(
-            opt.servo,
-            controller=replace(opt.servo.controller, d_bar=d_servo),
-            fruit_radius_m=opt.servo.fruit_radius_m or scene.target.radius,
+    def stopped(failure: PickFailure) -> PickResult:
+        # the pick ends after a servo: what was executed so far (`full`), that servo's
+        # result and the servo time so far, as they stand when it is called
+        return trial.failed(
+            failure,
+            collided=failure is PickFailure.COLLISION,
+            execution=full,
+            servo=result,
+            servo_time=servo_time,
         )
-        # [decision] issue-13: the servo's steps are guarded by the known scene (without the
-        # target, at the planner's margin, as the planned path was): in a dense cluster the
-        # servo's unplanned path can pass nearer a neighbour than the joint error allows. A
-        # step the guard refuses is not taken; the servo stops there (BLOCKED) and the final
-        # slide, checked as below, starts from where it stopped.
-        status_failure = {
-            ServoStatus.TIMEOUT: PickFailure.SERVO_TIMEOUT,
-            ServoStatus.COLLISION: PickFailure.COLLISION,
-            ServoStatus.FRUIT_LOST: PickFailure.FRUIT_LOST,
-        }
-        executed, x_end_q, servo_time = trajectory, q_end, 0.0
 
-        def stopped(failure: PickFailure) -> PickResult:
-            # the pick ends after a servo: what was executed so far (`full`), that servo's
-            # result and the servo time so far, as they stand when it is called
-            return trial.failed(
-                failure,
-                collided=failure is PickFailure.COLLISION,
-                execution=full,
-                servo=result,
-                servo_time=servo_time,
-            )
-
-        for attempt in range(opt.replans + 1):
-            phase("servo")
-            result = servo(
-                arm,
-                scene,
-                executed[-1, 1:],
-                loop,
-                is_valid=lambda q: judge.is_state_valid(arm.true_q(q)),
-                guard=corridor.is_state_valid,
-                rng=noise_rng,
-                progress=None if progress is None else phase.servo_frame,
-            )
-            servo_time += result.time_s
-            servo_rows = _timed(result.history.q, result.history.t, executed[-1, 0])
-            full = np.vstack([executed, servo_rows]) if len(servo_rows) else executed
-            believed_center = _seen_center(robot, scene.intrinsics, result.history)
-            if result.status is ServoStatus.BLOCKED and believed_center is None:
-                return stopped(PickFailure.FRUIT_LOST)
-            if result.status not in (ServoStatus.CONVERGED, ServoStatus.BLOCKED):
-                return stopped(status_failure[result.status])
-            phase("approach")
-            # [decision] issue-13: in a dense cluster the straight slide from where the servo
-            # converged (or stopped) can brush a neighbour. It is checked against the known
-            # scene (the scene's obstacles without the target, at `slide_margin`) before it is
-            # committed; if blocked, the camera first orbits the fruit (kept centred) to
-            # another line of approach with a free slide.
-            final = free_slide(
-                robot,
-                result.q,
-                believed_center,
-                d_bar,
-                slide_world.is_motion_valid,
-                lines=(robot.frame_position(x_end_q, CAMERA),),
-            )
-            if final is not None:
-                break
-            if attempt == opt.replans:
-                return stopped(PickFailure.APPROACH_BLOCKED)
-            # [decision] round 6: no slide is free from here, so plan again, from where the
-            # servo left the arm to another X_end around the centre it saw (its corridor free
-            # at that centre), execute that path and servo again.
-            phase("plan")
-            again = replan(
-                estimated.with_target(tuple(believed_center)),
-                result.q,
-                (
-                    approachable_in(corridor, believed_center),
-                    approachable_in(slide_world, believed_center),
-                    slide_from(believed_center),
-                ),
-            )
-            trial = replace(
-                trial,
-                planning_time=trial.planning_time + _plan_seconds(again),
-                replans=trial.replans + 1,
-            )
-            if not again.success:
-                return stopped(PickFailure.APPROACH_BLOCKED)
-            phase("execute")
-            leg = again.trajectory.copy()
-            leg[:, 0] += full[-1, 0]
-            full = np.vstack([full, leg[1:]])
-            if not trial.executes_freely(leg[:, 1:]):
-                return stopped(PickFailure.COLLISION)
-            executed, x_end_q = full, leg[-1, 1:]
-        steps = _camera_step_times(robot, np.vstack([result.q, final]), opt.approach_speed)
-        duration = float(steps.sum())
-        times = full[-1, 0] + np.cumsum(steps)
-        full = np.vstack([full, np.column_stack([times, final])])
-        servo_time += duration
-        if not trial.executes_freely(np.vstack([result.q, final])):
+    for attempt in range(opt.replans + 1):
+        phase("servo")
+        result = servo(
+            arm,
+            scene,
+            executed[-1, 1:],
+            loop,
+            is_valid=lambda q: run.judge.is_state_valid(arm.true_q(q)),
+            guard=run.corridor.is_state_valid,
+            rng=run.noise_rng,
+            progress=None if phase.callback is None else phase.servo_frame,
+        )
+        servo_time += result.time_s
+        servo_rows = _timed(result.history.q, result.history.t, executed[-1, 0])
+        full = np.vstack([executed, servo_rows]) if len(servo_rows) else executed
+        believed_center = _seen_center(robot, scene.intrinsics, result.history)
+        if result.status is ServoStatus.BLOCKED and believed_center is None:
+            return stopped(PickFailure.FRUIT_LOST)
+        if result.status not in (ServoStatus.CONVERGED, ServoStatus.BLOCKED):
+            return stopped(status_failure[result.status])
+        phase("approach")
+        # [decision] issue-13: in a dense cluster the straight slide from where the servo
+        # converged (or stopped) can brush a neighbour. It is checked against the known scene
+        # (the scene's obstacles without the target, at `slide_margin`) before it is
+        # committed; if blocked, the camera first orbits the fruit (kept centred) to another
+        # line of approach with a free slide.
+        final = free_slide(
+            robot,
+            result.q,
+            believed_center,
+            run.d_bar,
+            run.slide_world.is_motion_valid,
+            lines=(robot.frame_position(x_end_q, CAMERA),),
+        )
+        if final is not None:
+            break
+        if attempt == opt.replans:
+            return stopped(PickFailure.APPROACH_BLOCKED)
+        # [decision] round 6: no slide is free from here, so plan again, from where the servo
+        # left the arm to another X_end around the centre it saw (its corridor free at that
+        # centre), execute that path and servo again.
+        phase("plan")
+        again = run.replan(
+            run.estimated.with_target(tuple(believed_center)),
+            result.q,
+            (
+                run.approachable_in(run.corridor, believed_center),
+                run.approachable_in(run.slide_world, believed_center),
+                run.slide_from(believed_center),
+            ),
+        )
+        trial = replace(
+            trial,
+            planning_time=trial.planning_time + _plan_seconds(again),
+            replans=trial.replans + 1,
+        )
+        if not again.success:
+            return stopped(PickFailure.APPROACH_BLOCKED)
+        phase("execute")
+        leg = again.trajectory.copy()
+        leg[:, 0] += full[-1, 0]
+        full = np.vstack([full, leg[1:]])
+        if not trial.executes_freely(leg[:, 1:]):
             return stopped(PickFailure.COLLISION)
-        return trial.judged(final[-1], full, servo=result, servo_time=servo_time)
+        executed, x_end_q = full, leg[-1, 1:]
+    steps = _camera_step_times(robot, np.vstack([result.q, final]), opt.approach_speed)
+    duration = float(steps.sum())
+    times = full[-1, 0] + np.cumsum(steps)
+    full = np.vstack([full, np.column_stack([times, final])])
+    servo_time += duration
+    if not trial.executes_freely(np.vstack([result.q, final])):
+        return stopped(PickFailure.COLLISION)
+    return trial.judged(final[-1], full, servo=result, servo_time=servo_time)
 
-    # Open loop: straight to the picking pose computed from the estimated centre.
+
+def _open_loop(run: _Picking, trial: _Trial, trajectory: np.ndarray, phase: _Phases) -> PickResult:
+    """The baselines' approach: straight to the picking pose computed from the estimated
+    centre."""
     phase("approach")
-    approach = cartesian_approach(robot, q_end, seen.fruit_center, d_bar)
+    robot, q_end = run.robot, trajectory[-1, 1:]
+    approach = cartesian_approach(robot, q_end, run.seen.fruit_center, run.d_bar)
     if approach is None:
         return trial.failed(PickFailure.PLANNING_FAILED, execution=trajectory)
     distance = float(
@@ -518,7 +569,7 @@ def _pick(
             robot.frame_position(q_end, CAMERA) - robot.frame_position(approach[-1], CAMERA)
         )
     )
-    duration = distance / opt.approach_speed
+    duration = distance / run.opt.approach_speed
     times = trajectory[-1, 0] + np.linspace(0.0, duration, len(approach))
     full = np.vstack([trajectory, np.column_stack([times, approach])])
     if not trial.executes_freely(np.vstack([q_end, approach])):
