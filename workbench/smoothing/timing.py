@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -138,8 +139,50 @@ def _distance_at(tau: float, va: float, vp: float, vb: float, acc: float, length
 
 
 def time_parameterise(path: np.ndarray, options: TimingOptions | None = None) -> Trajectory:
-    """path (n, d) in joint space -> a Trajectory starting and ending at rest."""
+    """path (n, d) in joint space -> a Trajectory starting and ending at rest.
+
+    Compiled (workbench.kernel.timing): `time_parameterise_reference`'s operations in its
+    order, so the same trajectory bit for bit."""
+    from workbench.kernel import timing as compiled
+
     o = TimingOptions() if options is None else options
+    q, vmax, at_rest = _prepared(path, o)
+    if at_rest is not None:
+        return at_rest
+    n, d = q.shape
+    m = n - 1
+    length, v_cap, a_cap = np.empty(m), np.empty(m), np.empty(m)
+    unit, absu, dots = np.empty((m, d)), np.empty((m, d)), np.empty(max(m - 1, 0))
+    q = np.ascontiguousarray(q)
+    compiled.segments(
+        q, vmax, float(o.acceleration_limit), float(o.speed_factor), length, unit, absu, v_cap,
+        a_cap, dots,
+    )  # fmt: skip
+    cos_corner = math.cos(math.radians(o.corner_angle_deg))
+    if n > 2:  # the few within rounding of the threshold: the pair's own dot product
+        both = (length[:-1] > 0) & (length[1:] > 0)
+        for i in np.flatnonzero(both & (np.abs(dots - cos_corner) <= 1e-12)):
+            dots[i] = float(unit[i] @ unit[i + 1])
+    vj, v_peak, times = np.empty(n), np.empty(m), np.empty(n)
+    max_speed = compiled.profile(
+        length, absu, v_cap, a_cap, dots, cos_corner, 2.0, vj, v_peak, times
+    )
+    return Trajectory(
+        times=times,
+        positions=q.copy(),
+        v_entry=vj[:-1].copy(),
+        v_peak=v_peak,
+        v_exit=vj[1:].copy(),
+        accel=a_cap,
+        duration=float(times[-1]),
+        cost=joint_path_cost(q),
+        max_joint_speed=float(max_speed),
+    )
+
+
+def _prepared(path: np.ndarray, o: TimingOptions) -> tuple[np.ndarray, np.ndarray, Any]:
+    """The path as float64 (n, d), the velocity limits (d,), and the trajectory itself when
+    there is nothing to time (fewer than two points), else None."""
     q = np.asarray(path, dtype=np.float64)
     n, d = q.shape
     vmax = np.asarray(
@@ -149,10 +192,13 @@ def time_parameterise(path: np.ndarray, options: TimingOptions | None = None) ->
         vmax = np.full(d, float(vmax.reshape(-1)[0]))
     if vmax.size != d:
         raise ValueError(f"velocity_limits: {vmax.size} values for a {d}-D path")
-    f = o.speed_factor
-    if n < 2:
-        z = np.zeros(0)
-        return Trajectory(
+    if n >= 2:
+        return q, vmax, None
+    z = np.zeros(0)
+    return (
+        q,
+        vmax,
+        Trajectory(
             times=np.zeros(n),
             positions=q.copy(),
             v_entry=z,
@@ -162,7 +208,20 @@ def time_parameterise(path: np.ndarray, options: TimingOptions | None = None) ->
             duration=0.0,
             cost=0.0,
             max_joint_speed=0.0,
-        )
+        ),
+    )
+
+
+def time_parameterise_reference(
+    path: np.ndarray, options: TimingOptions | None = None
+) -> Trajectory:
+    """`time_parameterise` in numpy (the compiled one's reference)."""
+    o = TimingOptions() if options is None else options
+    q, vmax, at_rest = _prepared(path, o)
+    if at_rest is not None:
+        return at_rest
+    n, d = q.shape
+    f = o.speed_factor
     delta = np.diff(q, axis=0)
     length = np.linalg.norm(delta, axis=1)
     unit = np.divide(delta, length[:, None], out=np.zeros_like(delta), where=length[:, None] > 0)

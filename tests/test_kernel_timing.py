@@ -1,0 +1,66 @@
+"""The compiled time parameterisation (workbench.kernel.timing) against its numpy reference:
+the same trajectory, every field bit for bit."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from workbench.smoothing.timing import (
+    TimingOptions,
+    time_parameterise,
+    time_parameterise_reference,
+)
+
+FIELDS = ("times", "positions", "v_entry", "v_peak", "v_exit", "accel")
+
+
+def _assert_same(path: np.ndarray, options: TimingOptions) -> None:
+    a, b = time_parameterise(path, options), time_parameterise_reference(path, options)
+    for name in FIELDS:
+        x, y = np.asarray(getattr(a, name)), np.asarray(getattr(b, name))
+        assert x.shape == y.shape, name
+        assert np.array_equal(x.view(np.int64), y.view(np.int64)), name
+    assert (a.duration, a.cost, a.max_joint_speed) == (b.duration, b.cost, b.max_joint_speed)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.integers(2, 7).flatmap(
+        lambda d: arrays(
+            np.float64, st.tuples(st.integers(1, 40), st.just(d)), elements=st.floats(-3, 3)
+        )
+    ),
+    st.sampled_from([1.0, 0.5, 0.37]),
+    st.sampled_from([10.0, 0.0, 3.0, 90.0]),
+)
+def test_random_paths_are_timed_as_the_reference_times_them(path, speed_factor, corner):
+    d = path.shape[1]
+    limits = None if d == 6 else tuple(np.linspace(0.5, 6.0, d))
+    _assert_same(path, TimingOptions(velocity_limits=limits, speed_factor=speed_factor,
+                                     corner_angle_deg=corner))  # fmt: skip
+
+
+def test_smooth_curves_and_repeated_points_are_timed_as_the_reference_times_them():
+    # dense curves put many junctions within rounding of the corner threshold, where the
+    # pair's own dot product decides; repeated points give zero-length segments
+    rng = np.random.default_rng(4)
+    for _ in range(300):
+        n = int(rng.integers(3, 150))
+        t = np.linspace(0.0, 1.0, n)[:, None]
+        path = np.hstack([np.sin(t * rng.uniform(0.1, 3.0) + k) for k in range(6)])
+        for _ in range(int(rng.integers(0, 4))):
+            k = int(rng.integers(1, n))
+            path[k] = path[k - 1]
+        _assert_same(path, TimingOptions(corner_angle_deg=float(rng.choice([10.0, 1.0]))))
+
+
+def test_a_strided_path_is_timed_as_its_copy():
+    rng = np.random.default_rng(5)
+    rows = np.cumsum(rng.normal(0.0, 0.05, (30, 7)), axis=0)
+    strided = rows[:, 1:]  # a column slice, as trajectories hand their q columns on
+    assert not strided.flags.c_contiguous
+    _assert_same(strided, TimingOptions())
+    assert time_parameterise(strided).duration == time_parameterise(strided.copy()).duration
