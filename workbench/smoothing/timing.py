@@ -159,14 +159,26 @@ def time_parameterise(path: np.ndarray, options: TimingOptions | None = None) ->
         a_cap, dots,
     )  # fmt: skip
     cos_corner = math.cos(math.radians(o.corner_angle_deg))
-    if n > 2:  # the few within rounding of the threshold: the pair's own dot product
-        both = (length[:-1] > 0) & (length[1:] > 0)
-        for i in np.flatnonzero(both & (np.abs(dots - cos_corner) <= 1e-12)):
-            dots[i] = float(unit[i] @ unit[i + 1])
+    if n > 2:
+        _settle_near_corner(dots, unit, length, cos_corner)
     vj, v_peak, times = np.empty(n), np.empty(m), np.empty(n)
     max_speed = compiled.profile(
         length, absu, v_cap, a_cap, dots, cos_corner, 2.0, vj, v_peak, times
     )
+    return _trajectory(q, times, vj, v_peak, a_cap, float(max_speed))
+
+
+def _settle_near_corner(dots, unit, length, cos_corner: float) -> None:
+    """The junction dot products (m - 1,) within rounding of the corner threshold, replaced by
+    the pair's own dot product (numpy's, as the reference has always decided them)."""
+    both = (length[:-1] > 0) & (length[1:] > 0)
+    for i in np.flatnonzero(both & (np.abs(dots - cos_corner) <= 1e-12)):
+        dots[i] = float(unit[i] @ unit[i + 1])
+
+
+def _trajectory(q, times, vj, v_peak, a_cap, max_speed: float) -> Trajectory:
+    """The Trajectory of path q (n, d) from its times (n,), junction speeds vj (n,), peak
+    speeds and accelerations (m,)."""
     return Trajectory(
         times=times,
         positions=q.copy(),
@@ -176,7 +188,7 @@ def time_parameterise(path: np.ndarray, options: TimingOptions | None = None) ->
         accel=a_cap,
         duration=float(times[-1]),
         cost=joint_path_cost(q),
-        max_joint_speed=float(max_speed),
+        max_joint_speed=max_speed,
     )
 
 
@@ -240,8 +252,7 @@ def time_parameterise_reference(
     if n > 2:
         both = (length[:-1] > 0) & (length[1:] > 0)
         dots = np.einsum("ij,ij->i", unit[:-1], unit[1:])
-        for i in np.flatnonzero(both & (np.abs(dots - cos_corner) <= 1e-12)):
-            dots[i] = float(unit[i] @ unit[i + 1])
+        _settle_near_corner(dots, unit, length, cos_corner)
         vj[1:-1] = np.where(both & (dots >= cos_corner), np.minimum(v_cap[:-1], v_cap[1:]), 0.0)
     # The two passes are recurrences: over Python floats (the same IEEE operations as on
     # numpy scalars, without their per-element overhead)
@@ -269,14 +280,4 @@ def time_parameterise_reference(
     dt, v_peak = np.where(moving, dt, 0.0), np.where(moving, vp, 0.0)
     times = np.concatenate([[0.0], np.cumsum(dt)])  # in order, as t_k + dt_k
     max_speed = float(np.max(v_peak[:, None] * absu)) if m else 0.0
-    return Trajectory(
-        times=times,
-        positions=q.copy(),
-        v_entry=vj[:-1].copy(),
-        v_peak=v_peak,
-        v_exit=vj[1:].copy(),
-        accel=a_cap,
-        duration=float(times[-1]),
-        cost=joint_path_cost(q),
-        max_joint_speed=max_speed,
-    )
+    return _trajectory(q, times, vj, v_peak, a_cap, max_speed)
