@@ -34,6 +34,8 @@ UR3_DH = DHParameters(
 BASE_LINK_M_DH_BASE = np.diag([-1.0, -1.0, 1.0, 1.0])
 
 _SINGULAR = 1e-9
+_ACOS_TOLERANCE = 1e-9  # |cos| up to 1 + this still has a solution (rounding)
+_REPEAT_TOLERANCE = 1e-9  # solutions this close (rad, every joint, mod 2 pi) are one
 
 
 def dh_link(dh: DHParameters, i: int, theta: float) -> np.ndarray:
@@ -73,7 +75,7 @@ def wrap_to_pi(q: np.ndarray) -> np.ndarray:
     return np.where(w == -np.pi, np.pi, w)
 
 
-def _clamped_acos(c: float, tol: float = 1e-9) -> float | None:
+def _clamped_acos(c: float, tol: float = _ACOS_TOLERANCE) -> float | None:
     if abs(c) > 1.0 + tol:
         return None
     return float(np.arccos(np.clip(c, -1.0, 1.0)))
@@ -191,7 +193,7 @@ class _Rigid:
         )
 
 
-def _unique(solutions: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+def _unique(solutions: np.ndarray, tol: float = _REPEAT_TOLERANCE) -> np.ndarray:
     """The solutions (k, 6) without repeats (the first of each group within tol, mod 2 pi)."""
     # all pairwise differences in one pass, then the same greedy first-kept order as a loop
     close = np.abs(wrap_to_pi(solutions[:, None, :] - solutions[None, :, :])).max(axis=2) <= tol
@@ -218,7 +220,7 @@ def solve_ik_within_limits(
     T06 = BASE_LINK_M_DH_BASE @ np.asarray(base_M_tool0, dtype=float)
     solutions = np.empty((8, 6))
     count = compiled.solve(
-        T06, *_compiled_constants(dh), q6_if_singular, _SINGULAR, 1e-9, 2.0, solutions
+        T06, *_compiled_constants(dh), q6_if_singular, _SINGULAR, _ACOS_TOLERANCE, 2.0, solutions
     )
     out = np.empty((count, 6))
     kept = compiled.unique_within_limits(
@@ -227,7 +229,7 @@ def solve_ik_within_limits(
         np.asarray(q_ref, dtype=np.float64),
         np.asarray(lower, dtype=np.float64),
         np.asarray(upper, dtype=np.float64),
-        1e-9,
+        _REPEAT_TOLERANCE,
         out,
     )
     return out[:kept]
