@@ -288,6 +288,11 @@ class _Picking:
             return False
         self.estimated = scene.with_target(tuple(self.seen.fruit_center))
         self.world = self.planner_world(self.estimated, self.q0)
+        # the start image's points off the fruit (to be grasped), for the worlds without it
+        off_fruit = np.linalg.norm(self.seen.points_world - self.seen.fruit_center, axis=1) > (
+            scene.target.radius + opt.voxel
+        )
+        self.points_off_fruit = self.seen.points_world[off_fruit]
         self.corridor = self._without_target(opt.margin)
         self.slide_world = self._without_target(opt.slide_margin)
         return True
@@ -305,11 +310,7 @@ class _Picking:
         )
         if self.opt.world != "perceived":
             return world
-        seen = self.seen
-        keep = np.linalg.norm(seen.points_world - seen.fruit_center, axis=1) > (
-            self.scene.target.radius + self.opt.voxel
-        )
-        return world.with_octree(seen.points_world[keep], voxel=self.opt.voxel)
+        return world.with_octree(self.points_off_fruit, voxel=self.opt.voxel)
 
     def planner_world(self, estimate: Scene, near: np.ndarray):
         """The planner's world: the known scene with the target where it is believed (or the

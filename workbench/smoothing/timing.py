@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -192,7 +191,9 @@ def _trajectory(q, times, vj, v_peak, a_cap, max_speed: float) -> Trajectory:
     )
 
 
-def _prepared(path: np.ndarray, o: TimingOptions) -> tuple[np.ndarray, np.ndarray, Any]:
+def _prepared(
+    path: np.ndarray, o: TimingOptions
+) -> tuple[np.ndarray, np.ndarray, Trajectory | None]:
     """The path as float64 (n, d), the velocity limits (d,), and the trajectory itself when
     there is nothing to time (fewer than two points), else None."""
     q = np.asarray(path, dtype=np.float64)
