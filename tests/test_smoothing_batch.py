@@ -194,11 +194,13 @@ def test_a_path_on_certified_edges_is_not_checked_again_after_smoothing():
     assert world.path_calls == 0
 
 
-def test_a_b_spline_curve_is_certified_as_a_whole_path():
+def test_a_b_spline_curve_is_certified_as_a_whole_path_once():
     from workbench.api import optimise
 
     world = CertifyingWorld(box_world())
-    optimise(AROUND, world, SmoothingOptions(shortcut_direct=False), planar_timing())
-    # The greedy keeps all four nodes: a curve, checked by the B-spline (samples as states),
-    # then certified as a whole path (its motions too).
-    assert world.path_calls >= 2
+    out = optimise(AROUND, world, SmoothingOptions(shortcut_direct=False), planar_timing())
+    # The greedy keeps all four nodes: a curve, which the B-spline stage hands to
+    # is_path_valid whole (samples and the motions between them); optimise does not ask again.
+    assert len(out.shortcut_path) == 4 and not out.fell_back
+    assert world.path_calls == 1
+    assert world.is_path_valid(out.smoothed_path)

@@ -142,10 +142,12 @@ def optimise(
     smoothed = smooth_path(path, world, resolution=world.resolution, options=smoothing)
     smoothed_path, fell_back = smoothed.smoothed_path, smoothed.fell_back
     # A path on the shortcut's polyline (one segment, no B-spline, or its fallback) lies on
-    # edges already certified, so is certified itself; the B-spline's curve is not yet.
+    # edges already certified, so is certified itself; so is a curve the B-spline stage had
+    # `world.is_path_valid` accept whole (the same call; asking again gives the same answer).
     on_shortcut = fell_back or not smoothing.bspline or len(smoothed.shortcut_path) <= 2
+    checked = on_shortcut or smoothed.path_checked
     certified = getattr(world, "certified", False)
-    if certified and not on_shortcut and not world.is_path_valid(smoothed_path):
+    if certified and not checked and not world.is_path_valid(smoothed_path):
         # The B-spline's samples are checked as states; a certifying checker also needs the
         # motions between them. If one is not certified, keep the shortcut (certified edges).
         smoothed_path = densify_polyline(smoothed.shortcut_path, world.resolution, "max")

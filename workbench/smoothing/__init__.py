@@ -73,7 +73,8 @@ class SmoothingOptions:
 class SmoothingResult:
     """raw_path (n, d), shortcut_path (m, d), smoothed_path (k, d) (dense; equals the
     densified shortcut polyline when fell_back or when the B-spline stage is off).
-    motion_checks: checker queries, the shortcut's edges plus the curve's sample states."""
+    motion_checks: checker queries, the shortcut's edges plus the curve's sample states;
+    path_checked: the B-spline's curve was accepted whole by the checker's `is_path_valid`."""
 
     raw_path: np.ndarray
     shortcut_path: np.ndarray
@@ -82,6 +83,7 @@ class SmoothingResult:
     repairs: int
     motion_checks: int
     time_s: float
+    path_checked: bool = False
 
     def costs(self, metric: str = "joint") -> tuple[float, float, float]:
         """(raw, shortcut, smoothed) cost: `joint` = summed |dq| (rad), `euclidean` = length."""
@@ -123,8 +125,10 @@ def smooth_path(
         bs = smooth_bspline(short, checker, resolution=res, max_repairs=o.max_repairs, norm=norm)
         smoothed, fell_back, repairs = bs.path, bs.fell_back, bs.repairs
         counter[0] += bs.state_checks
+        path_checked = bs.path_checked
     else:
         smoothed, fell_back, repairs = densify_polyline(short, res, norm), False, 0
+        path_checked = False
     return SmoothingResult(
         raw_path=raw.copy(),
         shortcut_path=short,
@@ -133,6 +137,7 @@ def smooth_path(
         repairs=repairs,
         motion_checks=counter[0],
         time_s=time.perf_counter() - t0,
+        path_checked=path_checked,
     )
 
 

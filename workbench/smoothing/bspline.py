@@ -119,13 +119,16 @@ def densify_polyline(path: np.ndarray, resolution: float, norm: str = "euclidean
 class BSplineResult:
     """path (m, d): dense curve samples (or the densified polyline when fell_back);
     control (p, d): the final control points; repairs: repair rounds used;
-    state_checks: curve samples checked (each sample once, over all rounds)."""
+    state_checks: curve samples checked (each sample once, over all rounds);
+    path_checked: the returned curve was accepted whole by the checker's `is_path_valid`
+    (every sample and every segment between them), so a caller need not check it again."""
 
     path: np.ndarray
     control: np.ndarray
     fell_back: bool
     repairs: int
     state_checks: int
+    path_checked: bool = False
 
 
 def _offending_spans(curve: BSpline, t: np.ndarray, bad_segments: np.ndarray) -> set[int]:
@@ -232,6 +235,7 @@ def smooth_bspline(
                     fell_back=False,
                     repairs=repair,
                     state_checks=batched + len(known),
+                    path_checked=True,
                 )
         if exact_segments is not None:
             bad = _bad_segments_exact(pts, exact_segments, known)
