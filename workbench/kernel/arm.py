@@ -309,6 +309,19 @@ def _contact(
     return TOUCH
 
 
+@numba.njit(cache=True, inline="always")  # no reference counting per call
+def on_edge(q0, q1, dq, t, q) -> None:
+    """q = the configuration at t on the edge q0 -> q1 (dq = q1 - q0): q0 + t dq, and q1
+    itself at t = 1 (q0 + dq can differ from q1 in the last bit), so that an edge's end state
+    is the very configuration the next edge starts from and its clearances can be reused."""
+    if t == 1.0:
+        for j in range(6):
+            q[j] = q1[j]
+    else:
+        for j in range(6):
+            q[j] = q0[j] + t * dq[j]
+
+
 @numba.njit(cache=True)
 def check_edge(
     q0, q1, frames0, axes, sph, link_i, link_bound, self_pairs, rho_world, rho_self, sph_inner,
@@ -318,7 +331,36 @@ def check_edge(
     a checked state collides (q1 first, then q0, then midpoints breadth first), else
     UNCERTIFIED.
     work (MAX_NODES + 1, L + P): room for the checked states' clearances (allocated once);
-    work[MAX_NODES, 0] is set to the t of the state whose spheres touched (COLLISION, TOUCH)."""
+    work[MAX_NODES, 0] is set to the t of the state whose spheres touched (COLLISION, TOUCH).
+    After FREE, work[0] holds q1's clearances and work[1] q0's (see check_edge_from)."""
+    return _edge(
+        q0, q1, frames0, axes, sph, link_i, link_bound, self_pairs, rho_world, rho_self,
+        sph_inner, obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp, params,
+        counts, work, False,
+    )  # fmt: skip
+
+
+@numba.njit(cache=True)
+def check_edge_from(
+    q0, q1, frames0, axes, sph, link_i, link_bound, self_pairs, rho_world, rho_self, sph_inner,
+    obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp, params, counts, work,
+) -> int:  # fmt: skip
+    """`check_edge` of an edge whose start q0 is a state already found free by this world:
+    work[1] holds its clearances (as a FREE edge leaves them in work[0] for its end, or in
+    work[1] for its start), so q0 is not evaluated again. The same answer, one state fewer."""
+    return _edge(
+        q0, q1, frames0, axes, sph, link_i, link_bound, self_pairs, rho_world, rho_self,
+        sph_inner, obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp, params,
+        counts, work, True,
+    )  # fmt: skip
+
+
+@numba.njit(cache=True)
+def _edge(
+    q0, q1, frames0, axes, sph, link_i, link_bound, self_pairs, rho_world, rho_self, sph_inner,
+    obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp, params, counts, work,
+    start_known,
+) -> int:  # fmt: skip
     counts[1] += 1
     if not _within_limits(q1, params) or not _within_limits(q0, params):
         counts[0] += 1
@@ -344,9 +386,10 @@ def check_edge(
     q = np.empty(6)
     for node in range(2):
         t_of[node] = 1.0 - node
-        for j in range(6):
-            q[j] = q0[j] + t_of[node] * dq[j]
+        on_edge(q0, q1, dq, t_of[node], q)
         exempt[node] = _is_exempt(q, params)
+        if node == 1 and start_known:
+            continue  # clear[1]: q0's clearances, measured before (a free state: no contact)
         counts[0] += 1
         if state_clearance(
             q, frames0, axes, sph, link_i, link_bound, self_pairs, obs, grid_f, grid_i,
@@ -383,8 +426,7 @@ def check_edge(
         mid = n_nodes
         n_nodes += 1
         t_of[mid] = 0.5 * (t_of[a] + t_of[b])
-        for j in range(6):
-            q[j] = q0[j] + t_of[mid] * dq[j]
+        on_edge(q0, q1, dq, t_of[mid], q)
         exempt[mid] = _is_exempt(q, params)
         counts[0] += 1
         if state_clearance(
@@ -412,12 +454,13 @@ def first_invalid_edge(
 ) -> int:  # fmt: skip
     """Index of the first target whose edge from origin is not FREE; len(targets) if none.
     That edge's status goes in work[MAX_NODES, 1] (and, as check_edge leaves it, the t of a
-    touching state in work[MAX_NODES, 0])."""
+    touching state in work[MAX_NODES, 0]). The origin is evaluated once: after a FREE edge
+    work[1] holds its clearances."""
     for i in range(targets.shape[0]):
-        status = check_edge(
+        status = _edge(
             origin, targets[i], frames0, axes, sph, link_i, link_bound, self_pairs, rho_world,
             rho_self, sph_inner, obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp,
-            params, counts, work,
+            params, counts, work, i > 0,
         )  # fmt: skip
         if status != FREE:
             work[MAX_NODES, 1] = status
@@ -432,12 +475,15 @@ def first_refused_segment(
     work,
 ) -> int:  # fmt: skip
     """Index of the first segment path[i] -> path[i + 1], i >= start, that is not FREE, its
-    status in work[MAX_NODES, 1] (as first_invalid_edge); n - 1 if none (path (n, 6), n >= 2)."""
+    status in work[MAX_NODES, 1] (as first_invalid_edge); n - 1 if none (path (n, 6), n >= 2).
+    Each vertex is evaluated once: a FREE segment's end state starts the next one."""
     for i in range(start, path.shape[0] - 1):
-        status = check_edge(
+        if i > start:
+            work[1, :] = work[0, :]  # path[i]'s clearances, the end of the FREE segment before
+        status = _edge(
             path[i], path[i + 1], frames0, axes, sph, link_i, link_bound, self_pairs, rho_world,
             rho_self, sph_inner, obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp,
-            params, counts, work,
+            params, counts, work, i > start,
         )  # fmt: skip
         if status != FREE:
             work[MAX_NODES, 1] = status

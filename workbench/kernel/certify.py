@@ -31,6 +31,7 @@ from workbench.kernel.arm import (
     _within_limits,
     entry_clearance,
     forward,
+    on_edge,
     segment_failing,
     state_clearance,
 )
@@ -205,14 +206,13 @@ def _new_placed(m, L, columns):
 
 
 @numba.njit(cache=True)
-def _place(n, q0, dq, robot, nodes, placed, with_parts) -> None:
+def _place(n, q0, q1, dq, robot, nodes, placed, with_parts) -> None:
     """Make state n the placed one (its spheres, and its parts' shapes if with_parts)."""
     frames0, axes, sph, link_i, link_bound, _, _, parts, _ = robot
     t_of, at = nodes[0], nodes[5]
     T, centres, bounds, posed, q = placed[0], placed[1], placed[2], placed[3], placed[4]
     if at[1] != n:
-        for j in range(6):
-            q[j] = q0[j] + t_of[n] * dq[j]
+        on_edge(q0, q1, dq, t_of[n], q)
         forward(q, frames0, axes, sph, link_i, link_bound, T, centres, bounds)
         at[1], at[2] = n, -1
     if with_parts and at[2] != n:
@@ -221,7 +221,7 @@ def _place(n, q0, dq, robot, nodes, placed, with_parts) -> None:
 
 
 @numba.njit(cache=True)
-def _state(t, q0, dq, robot, world, params, nodes, placed, ex_counts) -> int:
+def _state(t, q0, q1, dq, robot, world, params, nodes, placed, ex_counts) -> int:
     """The index of the edge's state at t, evaluated (its sphere clearances) on first need."""
     frames0, axes, sph, link_i, link_bound, self_pairs, _, _, _ = robot
     obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp = world
@@ -233,8 +233,7 @@ def _state(t, q0, dq, robot, world, params, nodes, placed, ex_counts) -> int:
     at[0] += 1
     t_of[n] = t
     q = placed[4]
-    for j in range(6):
-        q[j] = q0[j] + t * dq[j]
+    on_edge(q0, q1, dq, t, q)
     exempt[n] = _is_exempt(q, params)
     state_clearance(
         q, frames0, axes, sph, link_i, link_bound, self_pairs, obs, grid_f, grid_i,
@@ -247,13 +246,13 @@ def _state(t, q0, dq, robot, world, params, nodes, placed, ex_counts) -> int:
 
 
 @numba.njit(cache=True)
-def _collides(n, q0, dq, robot, world, params, nodes, placed, ex_counts) -> bool:
+def _collides(n, q0, q1, dq, robot, world, params, nodes, placed, ex_counts) -> bool:
     """State n collides on the true shapes (decided once)."""
     _, _, sph, link_i, link_bound, self_pairs, sph_inner, _, padding = robot
     obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp = world
     _, clear, exact, exempt, verdict, _ = nodes
     if verdict[n] == _UNKNOWN:
-        _place(n, q0, dq, robot, nodes, placed, True)
+        _place(n, q0, q1, dq, robot, nodes, placed, True)
         hit = _state_collides(
             exempt[n], clear[n], exact[n], placed[3], sph, sph_inner, link_i, link_bound,
             self_pairs, placed[1], placed[2], obs, grid_f, grid_i, cell_start, cell_items,
@@ -264,13 +263,13 @@ def _collides(n, q0, dq, robot, world, params, nodes, placed, ex_counts) -> bool
 
 
 @numba.njit(cache=True)
-def _exact_at(n, i, q0, dq, robot, world, params, nodes, placed, ex_counts) -> None:
+def _exact_at(n, i, q0, q1, dq, robot, world, params, nodes, placed, ex_counts) -> None:
     """Entry i's exact clearance at state n, measured on first need."""
     _, _, sph, link_i, link_bound, self_pairs, _, _, padding = robot
     obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp = world
     _, clear, exact, exempt, _, _ = nodes
     if math.isnan(exact[n, i]):
-        _place(n, q0, dq, robot, nodes, placed, True)
+        _place(n, q0, q1, dq, robot, nodes, placed, True)
         exact[n, i] = _entry_exact(
             i, exempt[n], clear[n, i], placed[3], sph, link_i, link_bound, self_pairs,
             placed[1], placed[2], obs, grid_f, grid_i, cell_start, cell_items, global_items,
@@ -320,14 +319,14 @@ def exact_edge(q0, q1, touched, robot, rho, world, params, ex_counts) -> bool:
         margins[i] = params[0] if i < L else params[1]
     if touched >= 0.0:
         if _collides(
-            _state(touched, q0, dq, robot, world, params, nodes, placed, ex_counts),
-            q0, dq, robot, world, params, nodes, placed, ex_counts,
+            _state(touched, q0, q1, dq, robot, world, params, nodes, placed, ex_counts),
+            q0, q1, dq, robot, world, params, nodes, placed, ex_counts,
         ):  # fmt: skip
             return False
     ends = np.empty(2, dtype=np.int64)
     for e in range(2):
-        ends[e] = _state(1.0 - e, q0, dq, robot, world, params, nodes, placed, ex_counts)
-        if _collides(ends[e], q0, dq, robot, world, params, nodes, placed, ex_counts):
+        ends[e] = _state(1.0 - e, q0, q1, dq, robot, world, params, nodes, placed, ex_counts)
+        if _collides(ends[e], q0, q1, dq, robot, world, params, nodes, placed, ex_counts):
             return False
     queue = np.empty((2 * EXACT_MAX_NODES, 2), dtype=np.int64)
     queue[0, 0], queue[0, 1] = ends[1], ends[0]
@@ -342,17 +341,18 @@ def exact_edge(q0, q1, touched, robot, rho, world, params, ex_counts) -> bool:
         k = _failing(a, b, length, unit_spheres, unit_exact, margins, no_shift, nodes, failing)
         if k > 0:  # the true shapes may be farther than the spheres
             for f in range(k):
-                _exact_at(a, failing[f], q0, dq, robot, world, params, nodes, placed, ex_counts)
-                _exact_at(b, failing[f], q0, dq, robot, world, params, nodes, placed, ex_counts)
+                i = failing[f]
+                _exact_at(a, i, q0, q1, dq, robot, world, params, nodes, placed, ex_counts)
+                _exact_at(b, i, q0, q1, dq, robot, world, params, nodes, placed, ex_counts)
             k = _failing(a, b, length, unit_spheres, unit_exact, margins, no_shift, nodes, failing)
         if k == 0:
             continue
         if length * span < params[5] or budget == 0:
             return False
         budget -= 1
-        mid = _state(0.5 * (t_of[a] + t_of[b]), q0, dq, robot, world, params, nodes, placed,
+        mid = _state(0.5 * (t_of[a] + t_of[b]), q0, q1, dq, robot, world, params, nodes, placed,
                      ex_counts)  # fmt: skip
-        if _collides(mid, q0, dq, robot, world, params, nodes, placed, ex_counts):
+        if _collides(mid, q0, q1, dq, robot, world, params, nodes, placed, ex_counts):
             return False
         queue[tail, 0], queue[tail, 1] = a, mid
         queue[tail + 1, 0], queue[tail + 1, 1] = mid, b
@@ -369,5 +369,5 @@ def exact_state_valid(q, robot, world, params, ex_counts) -> bool:
     nodes = _new_nodes(1, L + P)
     placed = _new_placed(robot[2].shape[0], L, robot[7].shape[1])
     zero = np.zeros(6)
-    n = _state(0.0, q, zero, robot, world, params, nodes, placed, ex_counts)
-    return not _collides(n, q, zero, robot, world, params, nodes, placed, ex_counts)
+    n = _state(0.0, q, q, zero, robot, world, params, nodes, placed, ex_counts)
+    return not _collides(n, q, q, zero, robot, world, params, nodes, placed, ex_counts)

@@ -261,7 +261,8 @@ class ExactFallback:
 
         def state(t: float) -> _Node:
             if t not in seen:
-                seen[t] = self._evaluate(q0 + t * (q1 - q0))
+                # the kernel's rule (kernel.arm.on_edge): the end state is q1 itself
+                seen[t] = self._evaluate(q1 if t == 1.0 else q0 + t * (q1 - q0))
                 seen[t].t = t
             return seen[t]
 

@@ -43,6 +43,7 @@ COARSE = 0.03  # m: a part whose bounding sphere is this far is not measured sph
 COARSE_SELF = 0.01  # m: the same for two parts of the arm (their motion bounds are smaller)
 MIN_STEP = 1e-3  # rad: an edge segment this short that is still not certified is invalid
 RECHECK_SLACK = 1e-3  # m: obstacles this near the spheres join the coal recheck world
+FREE_STATES_KEPT = 4096  # ends of free edges whose clearances are kept (then forgotten at once)
 
 
 def obstacle_records(obstacles: Iterable[Obstacle]) -> tuple[np.ndarray, np.ndarray]:
@@ -166,6 +167,11 @@ class KernelWorld:
     resolution_norm = "max"  # the coal recheck's discretisation (and smoothing's sampling)
     checker = "kernel"
     certified = True  # an edge reported free is free everywhere on it
+    # An edge from a state that ended (or started) a free edge reuses that state's clearances
+    # instead of evaluating it again (a tree's edges start at its nodes); the answers are the
+    # same, as a state's clearances are a function of the state. False: every edge evaluates
+    # both ends (the test that reuse changes nothing).
+    reuse_free_states = True
 
     def __init__(
         self,
@@ -212,6 +218,7 @@ class KernelWorld:
         self._counts = np.zeros(2, dtype=np.int64)
         n_clear = len(self.model.link_i) + len(self.model.self_pairs)
         self._work = np.empty((K.MAX_NODES + 1, n_clear))
+        self._free_states: dict[bytes, np.ndarray] = {}  # q.tobytes() -> its clearances
         self._coal: ArmWorld | None = None
         self.exact_fallback = bool(exact_fallback)
         self.exact_reference = bool(exact_reference)
@@ -329,8 +336,26 @@ class KernelWorld:
         """True when the whole straight edge q0 -> q1 is certified free."""
         q0 = np.ascontiguousarray(q0, dtype=float)
         q1 = np.ascontiguousarray(q1, dtype=float)
-        status = K.check_edge(q0, q1, *self._edge_tail)
-        return status == K.FREE or self._exact_says_free(q0, q1, status)
+        if not self.reuse_free_states:
+            status = K.check_edge(q0, q1, *self._edge_tail)
+            return status == K.FREE or self._exact_says_free(q0, q1, status)
+        start = q0.tobytes()
+        known = self._free_states.get(start)
+        if known is None:
+            status = K.check_edge(q0, q1, *self._edge_tail)
+        else:
+            self._work[1] = known
+            status = K.check_edge_from(q0, q1, *self._edge_tail)
+        if status != K.FREE:
+            return self._exact_says_free(q0, q1, status)
+        # work[0] and work[1]: the clearances of q1 and q0 (check_edge's contract after FREE)
+        kept = self._free_states
+        if len(kept) >= FREE_STATES_KEPT:
+            kept.clear()
+        if known is None:
+            kept[start] = self._work[1].copy()
+        kept[q1.tobytes()] = self._work[0].copy()
+        return True
 
     def _exact_says_free(self, q0: np.ndarray, q1: np.ndarray, status: int) -> bool:
         """Whether the edge the kernel refused with `status` (its last edge) is free after all
