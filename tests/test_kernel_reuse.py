@@ -51,9 +51,18 @@ def test_an_edge_from_the_end_of_a_free_edge_evaluates_one_state():
     world = KernelWorld(UR3(), [])
     a, b, c = UPRIGHT, UPRIGHT + SMALL, UPRIGHT + 2 * SMALL
     assert world.is_motion_valid(a, b)
-    world.reset_counters()
+    before = world.state_checks
     assert world.is_motion_valid(b, c)
-    assert world.state_checks == 1
+    assert world.state_checks - before == 1
+
+
+def test_reset_counters_forgets_the_free_states():
+    world = KernelWorld(UR3(), [])
+    a, b, c = UPRIGHT, UPRIGHT + SMALL, UPRIGHT + 2 * SMALL
+    assert world.is_motion_valid(a, b)
+    world.reset_counters()  # as every plan starts: its cost does not depend on earlier queries
+    assert world.is_motion_valid(b, c)
+    assert world.state_checks == 2
 
 
 @pytest.mark.parametrize("planner", ["irrt", "rrt-connect"])

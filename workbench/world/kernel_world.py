@@ -310,7 +310,11 @@ class KernelWorld:
         return 0 if self._exact is None else self._exact.distance_calls
 
     def reset_counters(self) -> None:
+        """Zero the counters and forget the remembered free states (`reuse_free_states`), so
+        that a plan started after it (every `solve` and benchmark run starts so) costs what it
+        would in a fresh world, whatever was asked before."""
         self._counts[:] = 0
+        self._free_states.clear()
         if self._exact is not None:
             self._exact.reset_counters()
 
