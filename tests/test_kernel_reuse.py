@@ -65,12 +65,32 @@ def test_reset_counters_forgets_the_free_states():
     assert world.state_checks == 2
 
 
+def test_an_edge_the_exact_fallback_decided_is_not_decided_again():
+    scene = random_scene(3)
+    world = KernelWorld.from_scene(scene)
+    rng = np.random.default_rng(0)
+    start = np.asarray(scene.robot.start, dtype=float)
+    for _ in range(50):  # seed 3: the fourth such edge is one the spheres leave to the fallback
+        end = start + rng.normal(scale=0.6, size=6)
+        before = world.exact_states
+        verdict = world.is_motion_valid(start, end)
+        if world.exact_states > before:
+            break
+    assert world.exact_states > before
+    decided = world.exact_states
+    assert world.is_motion_valid(start, end) == verdict
+    assert world.exact_states == decided
+    fresh = KernelWorld.from_scene(scene)
+    fresh.remember = False
+    assert fresh.is_motion_valid(start, end) == verdict
+
+
 @pytest.mark.parametrize("planner", ["irrt", "rrt-connect"])
 @pytest.mark.parametrize("scene_seed", [0, 5])
 def test_reusing_free_states_changes_no_plan(monkeypatch, planner, scene_seed):
     scene = random_scene(scene_seed)
     reused = workbench.plan(scene, planner=planner, seed=1, checker="kernel")
-    monkeypatch.setattr(KernelWorld, "reuse_free_states", False)
+    monkeypatch.setattr(KernelWorld, "remember", False)
     fresh = workbench.plan(scene, planner=planner, seed=1, checker="kernel")
     assert reused.success and fresh.success
     for field in ("path", "shortcut_path", "smoothed_path", "trajectory"):
@@ -85,7 +105,7 @@ def test_a_random_walk_gets_the_same_answers_with_and_without_reuse(scene_seed, 
     scene = random_scene(scene_seed)
     reusing = KernelWorld.from_scene(scene)
     fresh = KernelWorld.from_scene(scene)
-    fresh.reuse_free_states = False
+    fresh.remember = False
     rng = np.random.default_rng(walk_seed)
     nodes = [np.asarray(scene.robot.start, dtype=float)]
     for _ in range(40):

@@ -43,7 +43,7 @@ COARSE = 0.03  # m: a part whose bounding sphere is this far is not measured sph
 COARSE_SELF = 0.01  # m: the same for two parts of the arm (their motion bounds are smaller)
 MIN_STEP = 1e-3  # rad: an edge segment this short that is still not certified is invalid
 RECHECK_SLACK = 1e-3  # m: obstacles this near the spheres join the coal recheck world
-FREE_STATES_KEPT = 4096  # ends of free edges whose clearances are kept (then forgotten at once)
+REMEMBERED = 4096  # free states' clearances / exact verdicts kept (then forgotten at once)
 
 
 def obstacle_records(obstacles: Iterable[Obstacle]) -> tuple[np.ndarray, np.ndarray]:
@@ -167,11 +167,13 @@ class KernelWorld:
     resolution_norm = "max"  # the coal recheck's discretisation (and smoothing's sampling)
     checker = "kernel"
     certified = True  # an edge reported free is free everywhere on it
-    # An edge from a state that ended (or started) a free edge reuses that state's clearances
-    # instead of evaluating it again (a tree's edges start at its nodes); the answers are the
-    # same, as a state's clearances are a function of the state. False: every edge evaluates
-    # both ends (the test that reuse changes nothing).
-    reuse_free_states = True
+    # What the world measured is remembered and reused: an edge from a state that ended (or
+    # started) a free edge takes that state's clearances instead of evaluating it again (a
+    # tree's edges start at its nodes), and an edge the exact fallback decided is not decided
+    # again (the B-spline's repair rounds check the unchanged part of the curve again). The
+    # answers are the same: both are functions of the states alone. False: everything is
+    # measured afresh (the test that remembering changes nothing).
+    remember = True
 
     def __init__(
         self,
@@ -219,6 +221,7 @@ class KernelWorld:
         n_clear = len(self.model.link_i) + len(self.model.self_pairs)
         self._work = np.empty((K.MAX_NODES + 1, n_clear))
         self._free_states: dict[bytes, np.ndarray] = {}  # q.tobytes() -> its clearances
+        self._exact_verdicts: dict[bytes, bool] = {}  # q0.tobytes() + q1.tobytes() -> free
         self._coal: ArmWorld | None = None
         self.exact_fallback = bool(exact_fallback)
         self.exact_reference = bool(exact_reference)
@@ -310,11 +313,12 @@ class KernelWorld:
         return 0 if self._exact is None else self._exact.distance_calls
 
     def reset_counters(self) -> None:
-        """Zero the counters and forget the remembered free states (`reuse_free_states`), so
-        that a plan started after it (every `solve` and benchmark run starts so) costs what it
-        would in a fresh world, whatever was asked before."""
+        """Zero the counters and forget what was remembered (`remember`), so that a plan
+        started after it (every `solve` and benchmark run starts so) costs what it would in a
+        fresh world, whatever was asked before."""
         self._counts[:] = 0
         self._free_states.clear()
+        self._exact_verdicts.clear()
         if self._exact is not None:
             self._exact.reset_counters()
 
@@ -340,7 +344,7 @@ class KernelWorld:
         """True when the whole straight edge q0 -> q1 is certified free."""
         q0 = np.ascontiguousarray(q0, dtype=float)
         q1 = np.ascontiguousarray(q1, dtype=float)
-        if not self.reuse_free_states:
+        if not self.remember:
             status = K.check_edge(q0, q1, *self._edge_tail)
             return status == K.FREE or self._exact_says_free(q0, q1, status)
         start = q0.tobytes()
@@ -354,7 +358,7 @@ class KernelWorld:
             return self._exact_says_free(q0, q1, status)
         # work[0] and work[1]: the clearances of q1 and q0 (check_edge's contract after FREE)
         kept = self._free_states
-        if len(kept) >= FREE_STATES_KEPT:
+        if len(kept) >= REMEMBERED:
             kept.clear()
         if known is None:
             kept[start] = self._work[1].copy()
@@ -368,7 +372,16 @@ class KernelWorld:
             return False
         # TOUCH or UNCERTIFIED: the true shapes decide; a touching state is looked at first.
         touched = self._work[K.MAX_NODES, 0] if status == K.TOUCH else None
-        return self._exact.is_motion_valid(q0, q1, touched)
+        if not self.remember:
+            return self._exact.is_motion_valid(q0, q1, touched)
+        edge = q0.tobytes() + q1.tobytes()  # the kernel's status and touched t: its function
+        verdict = self._exact_verdicts.get(edge)
+        if verdict is None:
+            verdict = self._exact.is_motion_valid(q0, q1, touched)
+            if len(self._exact_verdicts) >= REMEMBERED:
+                self._exact_verdicts.clear()
+            self._exact_verdicts[edge] = verdict
+        return verdict
 
     def first_invalid_motion(self, origin: np.ndarray, targets: np.ndarray) -> int:
         """Index of the first target (k, d) whose straight motion from origin is invalid; k if
