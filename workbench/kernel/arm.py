@@ -332,7 +332,7 @@ def check_edge(
     UNCERTIFIED.
     work (MAX_NODES + 1, L + P): room for the checked states' clearances (allocated once);
     work[MAX_NODES, 0] is set to the t of the state whose spheres touched (COLLISION, TOUCH).
-    After FREE, work[0] holds q1's clearances and work[1] q0's (see check_edge_from)."""
+    After FREE, work[0] holds q1's clearances and work[1] q0's (see check_edge_kept)."""
     return _edge(
         q0, q1, frames0, axes, sph, link_i, link_bound, self_pairs, rho_world, rho_self,
         sph_inner, obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp, params,
@@ -341,18 +341,26 @@ def check_edge(
 
 
 @numba.njit(cache=True)
-def check_edge_from(
+def check_edge_kept(
     q0, q1, frames0, axes, sph, link_i, link_bound, self_pairs, rho_world, rho_self, sph_inner,
     obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp, params, counts, work,
+    kept, start_row, end_row,
 ) -> int:  # fmt: skip
-    """`check_edge` of an edge whose start q0 is a state already found free by this world:
-    work[1] holds its clearances (as a FREE edge leaves them in work[0] for its end, or in
-    work[1] for its start), so q0 is not evaluated again. The same answer, one state fewer."""
-    return _edge(
+    """`check_edge` with a store of free states' clearances, kept (n, L + P): when start_row
+    >= 0, kept[start_row] holds q0's (a state found free before by this world), and q0 is not
+    evaluated again; when the edge is FREE and end_row >= 0, q1's go to kept[end_row]. The
+    same answer as `check_edge`, one state fewer."""
+    known = start_row >= 0
+    if known:
+        work[1, :] = kept[start_row, :]
+    status = _edge(
         q0, q1, frames0, axes, sph, link_i, link_bound, self_pairs, rho_world, rho_self,
         sph_inner, obs, grid_f, grid_i, cell_start, cell_items, global_items, stamp, params,
-        counts, work, True,
+        counts, work, known,
     )  # fmt: skip
+    if status == FREE and end_row >= 0:
+        kept[end_row, :] = work[0, :]
+    return status
 
 
 @numba.njit(cache=True)

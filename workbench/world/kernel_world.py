@@ -220,7 +220,9 @@ class KernelWorld:
         self._counts = np.zeros(2, dtype=np.int64)
         n_clear = len(self.model.link_i) + len(self.model.self_pairs)
         self._work = np.empty((K.MAX_NODES + 1, n_clear))
-        self._free_states: dict[bytes, np.ndarray] = {}  # q.tobytes() -> its clearances
+        # the clearances of the ends of free edges: q.tobytes() -> its row of _kept
+        self._free_states: dict[bytes, int] = {}
+        self._kept = np.empty((REMEMBERED, n_clear))
         self._exact_verdicts: dict[bytes, bool] = {}  # q0.tobytes() + q1.tobytes() -> free
         self._coal: ArmWorld | None = None
         self.exact_fallback = bool(exact_fallback)
@@ -347,22 +349,16 @@ class KernelWorld:
         if not self.remember:
             status = K.check_edge(q0, q1, *self._edge_tail)
             return status == K.FREE or self._exact_says_free(q0, q1, status)
-        start = q0.tobytes()
-        known = self._free_states.get(start)
-        if known is None:
-            status = K.check_edge(q0, q1, *self._edge_tail)
-        else:
-            self._work[1] = known
-            status = K.check_edge_from(q0, q1, *self._edge_tail)
+        rows = self._free_states
+        if len(rows) == REMEMBERED:  # the store is full: start it again
+            rows.clear()
+        end_row = len(rows)  # a row is never reused while rows names it
+        status = K.check_edge_kept(
+            q0, q1, *self._edge_tail, self._kept, rows.get(q0.tobytes(), -1), end_row
+        )
         if status != K.FREE:
             return self._exact_says_free(q0, q1, status)
-        # work[0] and work[1]: the clearances of q1 and q0 (check_edge's contract after FREE)
-        kept = self._free_states
-        if len(kept) >= REMEMBERED:
-            kept.clear()
-        if known is None:
-            kept[start] = self._work[1].copy()
-        kept[q1.tobytes()] = self._work[0].copy()
+        rows.setdefault(q1.tobytes(), end_row)  # (an end met before keeps its row)
         return True
 
     def _exact_says_free(self, q0: np.ndarray, q1: np.ndarray, status: int) -> bool:
