@@ -167,9 +167,9 @@ class KernelWorld:
     resolution_norm = "max"  # the coal recheck's discretisation (and smoothing's sampling)
     checker = "kernel"
     certified = True  # an edge reported free is free everywhere on it
-    # What the world measured is remembered and reused: an edge from a state that ended (or
-    # started) a free edge takes that state's clearances instead of evaluating it again (a
-    # tree's edges start at its nodes), and an edge the exact fallback decided is not decided
+    # What the world measured is remembered and reused: an edge from a state that ended a
+    # free edge takes that state's clearances instead of evaluating it again (a tree's edges
+    # start at its nodes), and an edge the exact fallback decided is not decided
     # again (the B-spline's repair rounds check the unchanged part of the curve again). The
     # answers are the same: both are functions of the states alone. False: everything is
     # measured afresh (the test that remembering changes nothing).
