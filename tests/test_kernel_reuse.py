@@ -120,3 +120,21 @@ def test_a_random_walk_gets_the_same_answers_with_and_without_reuse(scene_seed, 
     assert reusing.is_path_valid(path) == by_edges
     first = next((k for k, r in enumerate(path) if not fresh.is_motion_valid(path[0], r)), None)
     assert reusing.first_invalid_motion(path[0], path) == (len(path) if first is None else first)
+
+
+def test_a_full_store_starts_again_and_keeps_the_answers(monkeypatch):
+    import workbench.world.kernel_world as kernel_world
+
+    monkeypatch.setattr(kernel_world, "REMEMBERED", 2)
+    scene = random_scene(4)
+    small = KernelWorld.from_scene(scene)
+    fresh = KernelWorld.from_scene(scene)
+    fresh.remember = False
+    rng = np.random.default_rng(4)
+    q = np.asarray(scene.robot.start, dtype=float)
+    for _ in range(12):  # a chain: each edge starts where the last ended, through the wrap
+        end = q + rng.normal(scale=0.1, size=6)
+        assert small.is_motion_valid(q, end) == fresh.is_motion_valid(q, end)
+        q = end if fresh.is_motion_valid(q, end) else q
+    assert len(small._free_states) <= 2
+    assert small.state_checks < fresh.state_checks

@@ -30,7 +30,9 @@ moves at most sum_j |dq_j| rho_j per unit t (each joint's rotation moves it at m
 |t - t_a| * sum_j |dq_j| rho[k, j] < c. A segment [t_a, t_b] is free when for every link and
 pair the clearances at its two ends add up to more than that bound over its length; otherwise
 it is halved (breadth first: the bisection order) until certified, a state collides, or the
-segment is shorter than min_step in every joint (then invalid, conservatively).
+segment is shorter than min_step in every joint (then invalid, conservatively). The state at
+t = 1 is q1 itself (`on_edge`), so that consecutive edges share their common state exactly and
+its clearances can be reused (`check_edge_kept`, and the batch calls below).
 
 Where a checked state's spheres touch, its inner spheres tell the two kinds of contact apart:
 an inner sphere lies inside the true shape, so when it touches, the true shape does too
