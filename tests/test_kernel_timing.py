@@ -64,3 +64,55 @@ def test_a_strided_path_is_timed_as_its_copy():
     assert not strided.flags.c_contiguous
     _assert_same(strided, TimingOptions())
     assert time_parameterise(strided).duration == time_parameterise(strided.copy()).duration
+
+
+def _assert_same_velocities(path: np.ndarray, options: TimingOptions) -> None:
+    timed = time_parameterise(path, options)
+    a, b = timed.waypoint_velocities(), timed.waypoint_velocities_reference()
+    assert a.shape == b.shape == timed.positions.shape
+    assert np.array_equal(a.view(np.int64), b.view(np.int64))
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    st.integers(2, 7).flatmap(
+        lambda d: arrays(
+            np.float64, st.tuples(st.integers(1, 40), st.just(d)), elements=st.floats(-3, 3)
+        )
+    ),
+    st.sampled_from([1.0, 0.37]),
+)
+def test_random_paths_get_the_reference_waypoint_velocities(path, speed_factor):
+    d = path.shape[1]
+    limits = None if d == 6 else tuple(np.linspace(0.5, 6.0, d))
+    _assert_same_velocities(path, TimingOptions(velocity_limits=limits, speed_factor=speed_factor))
+
+
+def test_curves_with_repeated_points_get_the_reference_waypoint_velocities():
+    # zero-length segments have no direction (0), and the ends take their one segment's
+    rng = np.random.default_rng(6)
+    for _ in range(100):
+        n = int(rng.integers(2, 120))
+        t = np.linspace(0.0, 1.0, n)[:, None]
+        path = np.hstack([np.cos(t * rng.uniform(0.1, 3.0) + k) for k in range(6)])
+        for _ in range(int(rng.integers(0, 4))):
+            k = int(rng.integers(1, n))
+            path[k] = path[k - 1]
+        _assert_same_velocities(path, TimingOptions())
+
+
+def test_a_straight_line_at_a_zero_degree_corner_has_every_junction_near_the_threshold():
+    # cos 0 = 1 and consecutive directions of a straight line dot to 1 within rounding: every
+    # junction is one the pair's own dot product settles (`segments` counts them)
+    from workbench.kernel import timing as compiled
+
+    path = np.linspace([0.0] * 6, [0.3, -0.2, 0.1, 0.5, -0.4, 0.25], 9)
+    n, d = path.shape
+    m = n - 1
+    length, v_cap, a_cap = np.empty(m), np.empty(m), np.empty(m)
+    unit, absu, dots = np.empty((m, d)), np.empty((m, d)), np.empty(m - 1)
+    vmax = np.full(d, np.pi)
+    near = compiled.segments(path, vmax, 3.0, 1.0, 1.0, length, unit, absu, v_cap, a_cap, dots)
+    assert near == m - 1
+    assert compiled.segments(path, vmax, 3.0, 1.0, 0.5, length, unit, absu, v_cap, a_cap, dots) == 0
+    _assert_same(path, TimingOptions(corner_angle_deg=0.0))

@@ -17,10 +17,12 @@ import numpy as np
 
 
 @numba.njit(cache=True)
-def segments(q, vmax, acceleration, f, length, unit, absu, v_cap, a_cap, dots) -> None:
+def segments(q, vmax, acceleration, f, cos_corner, length, unit, absu, v_cap, a_cap, dots) -> int:
     """Per segment of the path q (n, d): its length (m,), unit direction and its absolute
     values (m, d), the path speed and acceleration caps (m,) under the joint limits scaled by
-    the speed factor f (f and f^2), and the dot products (m - 1,) of consecutive directions."""
+    the speed factor f (f and f^2), and the dot products (m - 1,) of consecutive directions.
+    Returns how many junctions between two moving segments have a dot product within 1e-12 of
+    cos_corner (the ones numpy's own dot product settles: `timing._settle_near_corner`)."""
     n, d = q.shape
     for k in range(n - 1):
         s = 0.0
@@ -47,6 +49,46 @@ def segments(q, vmax, acceleration, f, length, unit, absu, v_cap, a_cap, dots) -
         if d % 2 == 1:
             even += unit[k, d - 1] * unit[k + 1, d - 1]
         dots[k] = even + odd
+    near = 0
+    for k in range(n - 2):
+        if length[k] > 0 and length[k + 1] > 0 and abs(dots[k] - cos_corner) <= 1e-12:
+            near += 1
+    return near
+
+
+@numba.njit(cache=True)
+def waypoint_velocities(q, v_entry, out) -> None:
+    """`Trajectory.waypoint_velocities` (its reference: `waypoint_velocities_reference`) into
+    out (n, d): waypoint k's junction speed (v_entry[k], 0 at the end) times the mean of the
+    unit directions of the segments before and after it (the first and last segment's own at
+    the ends). Lengths and directions as `segments` computes them."""
+    n, d = q.shape
+    if n < 2:
+        out[:] = 0.0
+        return
+    before = np.empty(d)
+    after = np.empty(d)
+    for k in range(n):
+        a = k - 1 if k > 0 else 0
+        b = k if k < n - 1 else n - 2
+        _unit(q, a, before)
+        _unit(q, b, after)
+        speed = v_entry[k] if k < n - 1 else 0.0
+        for j in range(d):
+            out[k, j] = speed * (0.5 * (before[j] + after[j])) + 0.0  # + 0.0: no -0.0
+
+
+@numba.njit(cache=True, inline="always")
+def _unit(q, k, u) -> None:
+    # segment k's unit direction (0 when it has no length), as `segments` divides it
+    s = 0.0
+    for j in range(q.shape[1]):
+        step = q[k + 1, j] - q[k, j]
+        u[j] = step
+        s += step * step
+    length = math.sqrt(s)
+    for j in range(q.shape[1]):
+        u[j] = u[j] / length if length > 0 else 0.0
 
 
 @numba.njit(cache=True)

@@ -96,7 +96,7 @@ class Space:
 
     def contains(self, x: np.ndarray) -> bool:
         x = np.asarray(x, dtype=np.float64)
-        return bool(np.all(x >= self.lower) and np.all(x <= self.upper))
+        return bool(((x >= self.lower) & (x <= self.upper)).all())
 
     def __repr__(self) -> str:
         return f"Space(lower={self.lower.tolist()}, upper={self.upper.tolist()})"

@@ -89,7 +89,19 @@ class Trajectory:
         (the polyline turns there by at most `corner_angle_deg`, or the speed is 0). Each of the
         two directions keeps every joint within its velocity limit at that speed (the junction
         speed is capped by both segments), so their mean does too.
+
+        Compiled (workbench.kernel.timing): `waypoint_velocities_reference`'s operations, so
+        the same velocities bit for bit.
         """
+        from workbench.kernel import timing as compiled
+
+        q = np.ascontiguousarray(self.positions, dtype=np.float64)
+        velocities = np.empty(q.shape)
+        compiled.waypoint_velocities(q, np.ascontiguousarray(self.v_entry), velocities)
+        return velocities
+
+    def waypoint_velocities_reference(self) -> np.ndarray:
+        """`waypoint_velocities` in numpy (the compiled one's reference)."""
         q = self.positions
         velocities = np.zeros_like(q, dtype=np.float64)
         if q.shape[0] < 2:
@@ -153,12 +165,12 @@ def time_parameterise(path: np.ndarray, options: TimingOptions | None = None) ->
     length, v_cap, a_cap = np.empty(m), np.empty(m), np.empty(m)
     unit, absu, dots = np.empty((m, d)), np.empty((m, d)), np.empty(max(m - 1, 0))
     q = np.ascontiguousarray(q)
-    compiled.segments(
-        q, vmax, float(o.acceleration_limit), float(o.speed_factor), length, unit, absu, v_cap,
-        a_cap, dots,
-    )  # fmt: skip
     cos_corner = math.cos(math.radians(o.corner_angle_deg))
-    if n > 2:
+    near_corner = compiled.segments(
+        q, vmax, float(o.acceleration_limit), float(o.speed_factor), cos_corner, length, unit,
+        absu, v_cap, a_cap, dots,
+    )  # fmt: skip
+    if near_corner:  # rare; the reference settles every junction this way
         _settle_near_corner(dots, unit, length, cos_corner)
     vj, v_peak, times = np.empty(n), np.empty(m), np.empty(n)
     max_speed = compiled.profile(
