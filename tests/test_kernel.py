@@ -316,6 +316,24 @@ def test_a_certified_free_edge_is_free_under_coal_at_a_fine_resolution(scene_see
             assert fine.is_motion_valid(start, end)
 
 
+def test_path_states_are_each_segments_ends_and_interior_at_the_resolution():
+    # per segment a -> b: n = ceil(max |b - a| / resolution) (at least 1) and the states
+    # a + (k / n) (b - a), k = 1 .. n, after the first vertex (the coal checker's own grid)
+    kernel = KernelWorld.from_scene(random_scene(2))
+    rng = np.random.default_rng(3)
+    path = np.vstack([rng.uniform(-2, 2, size=(4, 6)), np.zeros((2, 6))])  # ends on a repeat
+    path[2] = path[1] + 0.01  # a segment shorter than the resolution: one step
+    expected = [path[0]]
+    for a, b in zip(path[:-1], path[1:], strict=True):
+        n = max(1, math.ceil(float(np.max(np.abs(b - a))) / kernel.resolution))
+        expected += [a + (k / n) * (b - a) for k in range(1, n + 1)]
+    states = kernel.path_states(path)
+    assert np.array_equal(states, np.array(expected))
+    assert np.array_equal(kernel.path_states(path[:1]), path[:1])
+    hand = kernel.path_states(np.array([[0.0] * 6, [0.12] + [0.0] * 5]))  # 0.12 / 0.05: 3 steps
+    assert np.allclose(hand[:, 0], [0.0, 0.04, 0.08, 0.12]) and np.all(hand[:, 1:] == 0.0)
+
+
 def test_local_coal_world_agrees_with_the_whole_coal_world_along_a_path():
     scene = random_scene(2)
     kernel, exact = KernelWorld.from_scene(scene), ArmWorld.from_scene(scene)

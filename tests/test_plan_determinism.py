@@ -48,6 +48,7 @@ def test_the_cached_robot_model_plans_as_a_freshly_parsed_one():
     ur3._parsed_model.cache_clear()
     ur3._parsed_collision_geometry.cache_clear()
     arm._disabled_link_pairs.cache_clear()
+    arm._self_pairs.cache_clear()
     fresh = workbench.plan(scene, planner="irrt", seed=5, max_iterations=4000)
     assert fresh.success
     assert_bit_identical(cached, fresh)

@@ -174,3 +174,36 @@ def test_states_near_the_exempt_start_are_checked_without_clearance():
     assert world.is_state_valid(UPRIGHT)
     moved = UPRIGHT + np.array([0.0, 0.0, 0.0, 0.0, 0.0, 0.2])  # wrist 3 turns: tube unmoved
     assert not world.is_state_valid(moved)
+
+
+@pytest.mark.parametrize("margin, self_margin", [(0.0, 0.0), (0.01, 0.0), (0.01, 0.004)])
+def test_every_collision_request_asks_one_contact_with_its_pairs_margin(margin, self_margin):
+    # world pairs (arm against an obstacle) carry the world margin, arm-arm pairs the self
+    # margin; the build relies on pinocchio's requests asking for one contact by default
+    world = ArmWorld(UR3(), [ball_at(0.3), ball_at(0.5)], margin=margin, self_margin=self_margin)
+    gm, data = world.geometry_model, world.geometry_data
+    arm = set(world.link_of_geometry)
+    pairs = list(zip(gm.collisionPairs, data.collisionRequests, strict=True))
+    assert any(cp.second not in arm for cp, _ in pairs) and any(cp.second in arm for cp, _ in pairs)
+    for cp, request in pairs:
+        assert request.num_max_contacts == 1
+        with_world = cp.first not in arm or cp.second not in arm
+        assert request.security_margin == (margin if with_world else self_margin)
+
+
+def test_self_collision_pairs_are_every_pair_on_two_bodies_not_disabled_by_the_srdf():
+    from workbench.world.arm import disabled_link_pairs
+
+    world = ArmWorld(UR3(), [])
+    gm = world.geometry_model
+    link = world.link_of_geometry
+    body = {i: gm.geometryObjects[i].parentJoint for i in link}
+    disabled = disabled_link_pairs()
+    expected = {
+        (a, b)
+        for a in link
+        for b in link
+        if a < b and body[a] != body[b] and frozenset((link[a], link[b])) not in disabled
+    }
+    assert {(cp.first, cp.second) for cp in gm.collisionPairs} == expected
+    assert len(expected) > 0

@@ -43,6 +43,23 @@ def _disabled_link_pairs(srdf_path: str) -> frozenset[frozenset[str]]:
     )
 
 
+@functools.lru_cache(maxsize=8)
+def _self_pairs(
+    links: tuple[str, ...], bodies: tuple[int, ...], srdf_path
+) -> list[tuple[int, int]]:
+    """The arm's self-collision pairs (a, b), a < b, over its geometries 0 .. n-1 (their
+    links and joints given): not on one body, not disabled by the SRDF. The same for every
+    world (the arm's geometry is parsed once per process), so computed once."""
+    disabled = _disabled_link_pairs(str(srdf_path))
+    n = len(links)
+    return [
+        (a, b)
+        for a in range(n)
+        for b in range(a + 1, n)
+        if bodies[a] != bodies[b] and frozenset((links[a], links[b])) not in disabled
+    ]
+
+
 def check_world_options(resolution: float, margin: float, self_margin: float) -> None:
     """The options every arm world shares (coal's and the kernel's): ValueError naming the
     first one out of range."""
@@ -158,31 +175,26 @@ class ArmWorld:
             obstacle_ids.append(
                 gm.addGeometryObject(pin.GeometryObject(ob.name, 0, 0, placement, ob.geometry))
             )
-        disabled = disabled_link_pairs()
         pairs: list[tuple[int, int]] = []
         for i in arm_ids:  # arm against the world first: that is where most contacts are
             if link_of[i] in _STATIC_LINKS:
                 continue
             pairs += [(i, j) for j in obstacle_ids]
+        n_world = len(pairs)
         if self.self_collision:
-            for a in arm_ids:
-                for b in arm_ids[a + 1 :]:
-                    same_body = body_of[a] == body_of[b]
-                    if not same_body and frozenset((link_of[a], link_of[b])) not in disabled:
-                        pairs.append((a, b))
+            links = tuple(link_of[i] for i in arm_ids)
+            pairs += _self_pairs(links, tuple(body_of[i] for i in arm_ids), SRDF_PATH)
         for i, j in pairs:
             gm.addCollisionPair(pin.CollisionPair(i, j))
         self.geometry_model = gm
         self.geometry_data = gm.createData()
         self.link_of_geometry = link_of
         self._names = [o.name for o in gm.geometryObjects]
-        obstacle_set = set(obstacle_ids)
-        for cp, request in zip(
-            gm.collisionPairs, self.geometry_data.collisionRequests, strict=True
-        ):
-            request.num_max_contacts = 1
-            with_world = cp.second in obstacle_set or cp.first in obstacle_set
-            request.security_margin = self.margin if with_world else self.self_margin
+        # pinocchio's requests ask for one contact and no margin (a test holds it to that):
+        # only margins need setting, the world's on the first n_world pairs
+        if self.margin > 0.0 or self.self_margin > 0.0:
+            for k, request in enumerate(self.geometry_data.collisionRequests):
+                request.security_margin = self.margin if k < n_world else self.self_margin
         # A dynamic AABB tree skips far-apart pairs before the narrow phase: 3x faster than
         # testing every pair on orchard scenes (11 vs 33 us a state); the tests check that it
         # agrees with the all-pairs test.

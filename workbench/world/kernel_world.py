@@ -464,11 +464,15 @@ class KernelWorld:
         ends and its interior, at most `resolution` rad apart."""
         resolution = self.resolution if resolution is None else resolution
         path = np.asarray(path, dtype=float)
-        states = [path[:1]]
-        for a, b in zip(path[:-1], path[1:], strict=True):
-            n = max(1, math.ceil(float(np.max(np.abs(b - a))) / resolution))
-            states.append(a + np.outer(np.arange(1, n + 1) / n, b - a))
-        return np.vstack(states)
+        # every segment at once, with the per-segment loop's operations (its reference in
+        # tests/test_kernel.py): segment i's states a + (k / n_i) (b - a), k = 1 .. n_i
+        delta = np.diff(path, axis=0)
+        steps = np.ceil(np.max(np.abs(delta), axis=1) / resolution)
+        n = np.maximum(steps, 1).astype(np.int64)
+        segment = np.repeat(np.arange(len(n)), n)
+        k = np.arange(1, len(segment) + 1) - np.repeat(np.cumsum(n) - n, n)
+        inner = path[:-1][segment] + (k / n[segment])[:, None] * delta[segment]
+        return np.vstack([path[:1], inner])
 
     def local_coal_world(self, states: np.ndarray) -> ArmWorld:
         """A coal world of only the obstacles within reach of the spheres at `states`: at
