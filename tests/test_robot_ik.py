@@ -43,3 +43,18 @@ def test_within_limits_solutions_are_sorted_by_distance_and_shifted_near_referen
     distances = np.linalg.norm(solutions - q, axis=1)
     assert np.all(np.diff(distances) >= 0)
     assert all(robot.within_limits(s) for s in solutions)
+
+
+def test_ik_follows_a_base_moved_in_place():
+    # the base's inverse is kept between IK calls, by the base's value: moving the base in
+    # place must not leave the IK solving for the old one
+    robot = UR3()
+    q = np.array([0.4, -1.2, 1.0, -1.3, 1.1, 0.3])
+    assert np.allclose(robot.ik_within_limits(robot.frame_pose(q, CAMERA), q, CAMERA)[0], q)
+    robot.base[:3, 3] += [0.1, -0.05, 0.2]
+    robot.base[:3, :3] = robot.base[:3, :3] @ np.array(
+        [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0, 0, 1]]
+    )
+    moved = robot.frame_pose(q, CAMERA)
+    assert np.allclose(robot.ik_within_limits(moved, q, CAMERA)[0], q, atol=1e-9)
+    assert np.allclose(robot.frame_pose(robot.ik(moved, CAMERA)[0], CAMERA), moved, atol=1e-9)

@@ -222,9 +222,8 @@ class Run:
         # expanded in the result (P_out changes only when alpha does, eq. 4)
         self._p_out_changes: list[tuple[int, float]] = []
         # global node log (insertion order) for the drawn tree and progress snapshots: which
-        # tree and which index in it (the coordinates stay in the trees), parent at insertion
+        # tree (the coordinates stay in the trees, found by their gid), parent at insertion
         self.log_tree: list[int] = []
-        self.log_index: list[int] = []
         self.log_parent: list[int] = []
         self.collided: list[np.ndarray] = []
         self._sent_nodes = 0
@@ -243,7 +242,6 @@ class Run:
         gid = len(self.log_tree)
         i = tree.add(x, parent, cost, gid)
         self.log_tree.append(tree.tid)
-        self.log_index.append(i)
         self.log_parent.append(-1 if parent < 0 else int(tree.gid[parent]))
         return i
 

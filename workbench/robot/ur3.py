@@ -90,6 +90,8 @@ class UR3:
         self.velocity_limits = self.model.velocityLimit.copy()
         self._frame_ids: dict[str, int] = {}
         self._fixed: dict[tuple[str, str], np.ndarray] = {}
+        self._frame_M_tool0: dict[str, np.ndarray] = {}  # IK: inverses of tool0Mframe
+        self._base_inverse: tuple[bytes, np.ndarray | None] = (b"", None)  # (base bytes, inverse)
 
     def copy(self) -> UR3:
         return UR3(self.base)
@@ -167,8 +169,16 @@ class UR3:
 
     def _base_M_tool0(self, oMf: np.ndarray, frame: str) -> np.ndarray:
         """tool0's pose in base_link that puts `frame` (fixed to tool0) at the world pose oMf."""
-        oMtool0 = np.asarray(oMf, dtype=float) @ rigid_inverse(self.fixed_transform(TOOL0, frame))
-        return rigid_inverse(self.base) @ oMtool0
+        frame_M_tool0 = self._frame_M_tool0.get(frame)
+        if frame_M_tool0 is None:  # fixed: inverted once per frame
+            frame_M_tool0 = self._frame_M_tool0[frame] = rigid_inverse(
+                self.fixed_transform(TOOL0, frame)
+            )
+        key = self.base.tobytes()  # `base` may be changed in place: its inverse by its value
+        if self._base_inverse[0] != key:
+            self._base_inverse = (key, rigid_inverse(self.base))
+        oMtool0 = np.asarray(oMf, dtype=float) @ frame_M_tool0
+        return self._base_inverse[1] @ oMtool0
 
     def ik_within_limits(
         self, oMf: np.ndarray, q_ref: np.ndarray, frame: str = TOOL0
