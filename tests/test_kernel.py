@@ -365,3 +365,30 @@ def test_scene_records_match_the_records_of_the_coal_obstacles():
     coal_records, _ = obstacle_records(scene_obstacles(scene))
     np.testing.assert_allclose(lazy.records(), coal_records, atol=1e-12)
     assert lazy.names == [o.name for o in scene_obstacles(scene)]
+
+
+def test_worlds_on_one_base_share_one_arm_model_and_plan_as_a_freshly_built_one():
+    import workbench
+    from workbench.world import kernel_world
+
+    scene = random_scene(3)
+    a, b = KernelWorld.from_scene(scene), KernelWorld.from_scene(scene)
+    assert a.model is b.model and a._shared[4] is b._shared[4]
+    cached = workbench.plan(scene, planner="irrt", seed=4, checker="kernel")
+    kernel_world._ARM_MODELS.clear()
+    fresh = workbench.plan(scene, planner="irrt", seed=4, checker="kernel")
+    assert cached.success and np.array_equal(cached.smoothed_path, fresh.smoothed_path)
+    assert np.array_equal(cached.path, fresh.path)
+
+
+def test_a_world_on_another_base_gets_its_own_arm_model():
+    scene = random_scene(3)
+    a = KernelWorld.from_scene(scene)
+    moved = UR3(
+        a.robot.base @ np.array([[1, 0, 0, 0.2], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
+    )
+    b = KernelWorld(moved, [])
+    assert a.model is not b.model
+    assert np.array_equal(b.model.frames0[0], moved.base)
+    assert np.array_equal(a.model.frames0[0], a.robot.base)
+    assert KernelWorld(moved, [], self_collision=False).model.self_pairs.shape == (0, 2)

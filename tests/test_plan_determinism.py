@@ -10,7 +10,7 @@ import pytest
 import workbench
 from workbench.robot import ur3
 from workbench.scene import random_scene
-from workbench.world import arm
+from workbench.world import arm, kernel_world
 
 
 def without_timing(doc: dict) -> dict:
@@ -49,6 +49,7 @@ def test_the_cached_robot_model_plans_as_a_freshly_parsed_one():
     ur3._parsed_collision_geometry.cache_clear()
     arm._disabled_link_pairs.cache_clear()
     arm._self_pairs.cache_clear()
+    kernel_world._ARM_MODELS.clear()
     fresh = workbench.plan(scene, planner="irrt", seed=5, max_iterations=4000)
     assert fresh.success
     assert_bit_identical(cached, fresh)

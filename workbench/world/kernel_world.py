@@ -31,7 +31,7 @@ from workbench.world.shapes import (
     octree_obstacle,
     sphere_obstacle,
 )
-from workbench.world.spheres import sphere_model
+from workbench.world.spheres import SphereModel, sphere_model
 
 GRID_MIN_OBSTACLES = 48  # fewer: every obstacle is visited (cheaper than the grid)
 GRID_CELL = 0.1  # m
@@ -44,6 +44,26 @@ COARSE_SELF = 0.01  # m: the same for two parts of the arm (their motion bounds 
 MIN_STEP = 1e-3  # rad: an edge segment this short that is still not certified is invalid
 RECHECK_SLACK = 1e-3  # m: obstacles this near the spheres join the coal recheck world
 REMEMBERED = 4096  # free states' clearances / exact verdicts kept (then forgotten at once)
+
+
+_ARM_MODELS: dict[tuple[bytes, bool], tuple[SphereModel, ExactParts]] = {}
+ARM_MODELS_KEPT = 16
+
+
+def arm_model(robot: UR3, self_collision: bool = True) -> tuple[SphereModel, ExactParts]:
+    """The kernel's sphere model of `robot` and its true parts (the exact fallback's), built
+    once per base pose and self-collision switch in a process (the arm's description is
+    parsed once per process; they took ~4 ms of every world's build, e.g. every replan while
+    a fruit is dragged). Shared by the worlds that ask: their arrays are never written."""
+    key = (np.asarray(robot.base, dtype=float).tobytes(), bool(self_collision))
+    built = _ARM_MODELS.get(key)
+    if built is None:
+        model = sphere_model(robot, self_collision)
+        built = (model, ExactParts(model))
+        if len(_ARM_MODELS) >= ARM_MODELS_KEPT:
+            _ARM_MODELS.pop(next(iter(_ARM_MODELS)))  # the oldest
+        _ARM_MODELS[key] = built
+    return built
 
 
 def obstacle_records(obstacles: Iterable[Obstacle]) -> tuple[np.ndarray, np.ndarray]:
@@ -207,13 +227,13 @@ class KernelWorld:
         self.exempt = None if exempt is None else np.asarray(exempt, dtype=float).copy()
         self.exempt_radius = float(exempt_radius)
         if _shared is None:
-            model = sphere_model(robot, self_collision)
+            model, parts = arm_model(robot, self_collision)
             if isinstance(self.obstacles, SceneObstacles):
                 records = self.obstacles.records()
                 source = np.arange(len(records), dtype=np.int64)
             else:
                 records, source = obstacle_records(self.obstacles)
-            _shared = (model, records, source, _Grid(records), ExactParts(model))
+            _shared = (model, records, source, _Grid(records), parts)
         self._shared = _shared
         self.model, self.records, self._source, self._grid, parts = _shared
         self._stamp = np.zeros(len(self.records) + 1, dtype=np.int64)
