@@ -110,3 +110,46 @@ def test_point_scene_run_succeeds_and_shortcut_is_not_longer():
     assert np.allclose(out.path[0], ps.start) and np.allclose(out.path[-1], ps.goal)
     assert out.stats["shortcut_path_cost_rad"] <= out.stats["raw_path_cost_rad"] + 1e-9
     assert out.to_csv().splitlines()[0] == "stage,index,x0,x1"
+
+
+def test_wxyz_of_is_the_rotation_viser_converts_to():
+    import viser.transforms as vtf
+
+    from workbench.server.view_shapes import wxyz_of
+
+    rng = np.random.default_rng(3)
+    cases = [np.eye(3), np.diag([1.0, -1.0, -1.0]), np.diag([-1.0, 1.0, -1.0])]
+    cases += [np.diag([-1.0, -1.0, 1.0])]  # half turns: each pivot of the method
+    cases += [vtf.SO3.exp(rng.normal(size=3) * s).as_matrix() for s in (0.01, 1.0, 3.1) * 30]
+    for R in cases:
+        w = wxyz_of(R)
+        ref = vtf.SO3.from_matrix(R).wxyz
+        assert abs(np.linalg.norm(w) - 1.0) < 1e-12 and w[0] >= 0.0
+        assert np.allclose(w, ref, atol=1e-9) or np.allclose(w, -ref, atol=1e-9)
+        assert np.allclose(vtf.SO3(w).as_matrix(), R, atol=1e-9)
+
+
+def test_posed_urdf_puts_every_joint_frame_where_viser_puts_it(server):
+    import viser.extras
+    import yourdfpy
+
+    from workbench.robot import URDF_PATH
+    from workbench.server.robot_view import PosedUrdf
+
+    urdf = yourdfpy.URDF.load(
+        str(URDF_PATH), load_collision_meshes=True, build_collision_scene_graph=True
+    )
+    ours = PosedUrdf(server, urdf, root_node_name="/posed_ours", load_collision_meshes=True)
+    ref = viser.extras.ViserUrdf(
+        server, urdf, root_node_name="/posed_ref", load_collision_meshes=True
+    )
+    rng = np.random.default_rng(4)
+    for _ in range(5):  # the first call poses every frame, the later ones the moving joints
+        q = rng.uniform(-3.0, 3.0, 6)
+        ours.update_cfg(q)
+        ref.update_cfg(q)
+        assert len(ours._joint_frames) == len(ref._joint_frames) == 2 * len(urdf.joint_map)
+        for a, b in zip(ours._joint_frames, ref._joint_frames, strict=True):
+            assert np.allclose(a.position, b.position, atol=1e-9)
+            qa, qb = np.asarray(a.wxyz), np.asarray(b.wxyz)
+            assert np.allclose(qa, qb, atol=1e-6) or np.allclose(qa, -qb, atol=1e-6)

@@ -18,6 +18,32 @@ from workbench.server.view_layer import ViewLayer
 from workbench.server.view_shapes import wxyz_of
 
 
+class PosedUrdf(viser.extras.ViserUrdf):
+    """viser's URDF scene with a leaner `update_cfg`: after the first call (which poses every
+    joint frame, as viser's does) only the frames of moving joints are posed again, since a
+    fixed joint's frame never changes, and the quaternions come from `wxyz_of`. The arm's
+    robot copy holds 22 joint frames (visual and collision), 12 of them on revolute joints;
+    viser's own update posed all 22 with its vectorised conversion, 4-8 ms a call, once per
+    plan (the ghost) and once per animation or servo frame (the arm)."""
+
+    _posed_once = False
+
+    def update_cfg(self, configuration: np.ndarray) -> None:
+        if not self._posed_once:
+            super().update_cfg(configuration)
+            self._posed_once = True
+            return
+        self._urdf.update_cfg(configuration)
+        for joint, frame in zip(self._joint_map_values, self._joint_frames, strict=True):
+            if joint.type == "fixed":
+                continue
+            T = self._urdf.get_transform(
+                joint.child, joint.parent, collision_geometry=not self._load_meshes
+            )
+            frame.wxyz = wxyz_of(T[:3, :3])
+            frame.position = T[:3, 3] * self._scale
+
+
 class RobotLayer(ViewLayer):
     """The arm of a `SceneView` (arm scenes only)."""
 
@@ -56,7 +82,7 @@ class RobotLayer(ViewLayer):
                     visible=key == "robot",
                 ),
             )
-            handle = viser.extras.ViserUrdf(
+            handle = PosedUrdf(
                 self.target,
                 urdf,
                 root_node_name=name,

@@ -8,7 +8,6 @@ from collections.abc import Sequence
 
 import numpy as np
 import trimesh
-import viser.transforms as vtf
 
 # The path the camera sweeps is drawn through joint-space interpolation no coarser than this
 # (rad), so a straight C-space edge shows as the curve the camera really follows.
@@ -16,8 +15,29 @@ PATH_DRAW_STEP = 0.05
 
 
 def wxyz_of(R: np.ndarray) -> np.ndarray:
-    """(4,) wxyz quaternion of a rotation matrix R (3,3)."""
-    return vtf.SO3.from_matrix(np.asarray(R, dtype=float)).wxyz
+    """(4,) wxyz unit quaternion of a rotation matrix R (3,3), w >= 0.
+
+    Shepperd's method on Python floats: the largest of 4w^2, 4x^2, 4y^2, 4z^2 is taken as the
+    pivot, so the division is by a number >= 1/2. The same rotation as viser's
+    `SO3.from_matrix` (its vectorised reference, tests/test_server_view.py), 20x faster for
+    one matrix; the arm is posed with one per joint on every frame of an animation."""
+    (m00, m01, m02), (m10, m11, m12), (m20, m21, m22) = np.asarray(R, dtype=float).tolist()
+    trace = m00 + m11 + m22
+    if trace >= max(m00, m11, m22):
+        s = 2.0 * math.sqrt(max(1.0 + trace, 0.0))
+        q = (0.25 * s, (m21 - m12) / s, (m02 - m20) / s, (m10 - m01) / s)
+    elif m00 >= m11 and m00 >= m22:
+        s = 2.0 * math.sqrt(max(1.0 + m00 - m11 - m22, 0.0))
+        q = ((m21 - m12) / s, 0.25 * s, (m01 + m10) / s, (m02 + m20) / s)
+    elif m11 >= m22:
+        s = 2.0 * math.sqrt(max(1.0 - m00 + m11 - m22, 0.0))
+        q = ((m02 - m20) / s, (m01 + m10) / s, 0.25 * s, (m12 + m21) / s)
+    else:
+        s = 2.0 * math.sqrt(max(1.0 - m00 - m11 + m22, 0.0))
+        q = ((m10 - m01) / s, (m02 + m20) / s, (m12 + m21) / s, 0.25 * s)
+    w = np.array(q)
+    w /= math.sqrt(float(w @ w))
+    return -w if w[0] < 0.0 else w
 
 
 def _capsule(p0: np.ndarray, p1: np.ndarray, radius: float) -> trimesh.Trimesh:
