@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from workbench.kernel.geometry import BOX, CAPSULE, RECORD, SPHERE, point_distances
 from workbench.robot import UR3
-from workbench.robot.ur3 import URDF_PATH
+from workbench.robot.ur3 import URDF_PATH, pose_from_xyz_rpy
 from workbench.scene import random_scene
 from workbench.scene.model import Sphere
 from workbench.world import ArmWorld, KernelWorld, octree_obstacle
@@ -392,3 +392,15 @@ def test_a_world_on_another_base_gets_its_own_arm_model():
     assert np.array_equal(b.model.frames0[0], moved.base)
     assert np.array_equal(a.model.frames0[0], a.robot.base)
     assert KernelWorld(moved, [], self_collision=False).model.self_pairs.shape == (0, 2)
+
+
+def test_compiled_frame_positions_are_pinocchios():
+    from workbench.robot import CAMERA, TCP, TOOL0
+    from workbench.world.kernel_world import frame_positions
+
+    robot = UR3(pose_from_xyz_rpy((0.1, -0.2, 0.3), (0.0, 0.1, 0.5)))
+    qs = np.random.default_rng(5).uniform(-np.pi, np.pi, size=(50, 6))
+    for frame in (CAMERA, TOOL0, TCP):
+        expected = np.array([robot.frame_pose(q, frame)[:3, 3] for q in qs])
+        assert np.allclose(frame_positions(robot, qs, frame), expected, atol=1e-12)
+    assert frame_positions(robot, np.zeros((0, 6)), CAMERA).shape == (0, 3)

@@ -59,6 +59,39 @@ MAX_NODES = 1024  # states per edge; beyond it the edge is UNCERTIFIED (invalid)
 @numba.njit(cache=True)
 def forward(q, frames0, axes, sph, link_i, link_bound, T, centres, bounds) -> None:
     """World frames of the joints T (7, 3, 4), sphere centres (m, 3), link bound centres (L, 3)."""
+    joint_frames(q, frames0, axes, T)
+    for k in range(link_i.shape[0]):
+        J = link_i[k, 2]
+        for r in range(3):
+            bounds[k, r] = (
+                T[J, r, 0] * link_bound[k, 0]
+                + T[J, r, 1] * link_bound[k, 1]
+                + T[J, r, 2] * link_bound[k, 2]
+                + T[J, r, 3]
+            )
+        for s in range(link_i[k, 0], link_i[k, 1]):
+            for r in range(3):
+                centres[s, r] = (
+                    T[J, r, 0] * sph[s, 0] + T[J, r, 1] * sph[s, 1] + T[J, r, 2] * sph[s, 2]
+                ) + T[J, r, 3]
+
+
+@numba.njit(cache=True)
+def frame_positions(qs, frames0, axes, joint, offset, out) -> None:
+    """out (n, 3): the world position at each configuration of qs (n, 6) of a point fixed to
+    joint `joint` (1-6) at `offset` (3,) in that joint's frame (e.g. the camera's origin)."""
+    T = np.empty((7, 3, 4))
+    for i in range(qs.shape[0]):
+        joint_frames(qs[i], frames0, axes, T)
+        for r in range(3):
+            out[i, r] = (
+                T[joint, r, 0] * offset[0] + T[joint, r, 1] * offset[1] + T[joint, r, 2] * offset[2]
+            ) + T[joint, r, 3]
+
+
+@numba.njit(cache=True, inline="always")  # no reference counting per call
+def joint_frames(q, frames0, axes, T) -> None:
+    """The joints' world frames T (7, 3, 4) at q (6,): T[0] the base, T[j] joint j's frame."""
     for r in range(3):
         for c in range(4):
             T[0, r, c] = frames0[0, r, c]
@@ -85,20 +118,6 @@ def forward(q, frames0, axes, sph, link_i, link_bound, T, centres, bounds) -> No
             for c in range(3):
                 T[j, r, c] = P[r, 0] * R[0, c] + P[r, 1] * R[1, c] + P[r, 2] * R[2, c]
             T[j, r, 3] = P[r, 3]
-    for k in range(link_i.shape[0]):
-        J = link_i[k, 2]
-        for r in range(3):
-            bounds[k, r] = (
-                T[J, r, 0] * link_bound[k, 0]
-                + T[J, r, 1] * link_bound[k, 1]
-                + T[J, r, 2] * link_bound[k, 2]
-                + T[J, r, 3]
-            )
-        for s in range(link_i[k, 0], link_i[k, 1]):
-            for r in range(3):
-                centres[s, r] = (
-                    T[J, r, 0] * sph[s, 0] + T[J, r, 1] * sph[s, 1] + T[J, r, 2] * sph[s, 2]
-                ) + T[J, r, 3]
 
 
 @numba.njit(cache=True, inline="always")  # no reference counting per call

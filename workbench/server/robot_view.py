@@ -139,9 +139,10 @@ class RobotLayer(ViewLayer):
 
     def camera_positions(self, qs: np.ndarray) -> np.ndarray:
         """(n, 3) camera optical-frame positions of configurations qs (n, 6)."""
+        from workbench.world.kernel_world import frame_positions
+
         assert self.robot is not None
-        qs = np.asarray(qs, float).reshape(-1, self.robot.nq)
-        return np.array([self.robot.frame_pose(q, CAMERA)[:3, 3] for q in qs]).reshape(-1, 3)
+        return frame_positions(self.robot, qs, CAMERA)
 
     # -- failures ----------------------------------------------------------------------
     def highlight_collision(

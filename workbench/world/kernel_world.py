@@ -66,6 +66,20 @@ def arm_model(robot: UR3, self_collision: bool = True) -> tuple[SphereModel, Exa
     return built
 
 
+def frame_positions(robot: UR3, qs: np.ndarray, frame: str) -> np.ndarray:
+    """(n, 3) world positions of `frame` (fixed to one of the arm's joints, e.g. the camera)
+    at the configurations qs (n, 6), by the kernel's compiled forward kinematics (the view
+    draws every path and tree node where the camera would be: ~12 us a configuration through
+    pinocchio, `UR3.frame_pose`, its reference in the tests, against well under 1 us)."""
+    qs = np.ascontiguousarray(np.reshape(qs, (-1, 6)), dtype=float)
+    model, _ = arm_model(robot)
+    f = robot.model.frames[robot.frame_id(frame)]
+    offset = np.ascontiguousarray(f.placement.translation, dtype=float)
+    out = np.empty((len(qs), 3))
+    K.frame_positions(qs, model.frames0, model.axes, int(f.parentJoint), offset, out)
+    return out
+
+
 def obstacle_records(obstacles: Iterable[Obstacle]) -> tuple[np.ndarray, np.ndarray]:
     """(n, RECORD) kernel records of coal obstacles, and the index of the obstacle each comes
     from (an octree gives one box per occupied voxel, as coal's `toBoxes`)."""
