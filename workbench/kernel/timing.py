@@ -66,16 +66,15 @@ def waypoint_velocities(q, v_entry, out) -> None:
     if n < 2:
         out[:] = 0.0
         return
-    before = np.empty(d)
-    after = np.empty(d)
+    unit = np.empty((n - 1, d))
+    for k in range(n - 1):
+        _unit(q, k, unit[k])
     for k in range(n):
         a = k - 1 if k > 0 else 0
         b = k if k < n - 1 else n - 2
-        _unit(q, a, before)
-        _unit(q, b, after)
         speed = v_entry[k] if k < n - 1 else 0.0
         for j in range(d):
-            out[k, j] = speed * (0.5 * (before[j] + after[j])) + 0.0  # + 0.0: no -0.0
+            out[k, j] = speed * (0.5 * (unit[a, j] + unit[b, j])) + 0.0  # + 0.0: no -0.0
 
 
 @numba.njit(cache=True, inline="always")

@@ -24,7 +24,10 @@ class PosedUrdf(viser.extras.ViserUrdf):
     fixed joint's frame never changes, and the quaternions come from `wxyz_of`. The arm's
     robot copy holds 22 joint frames (visual and collision), 12 of them on revolute joints;
     viser's own update posed all 22 with its vectorised conversion, 4-8 ms a call, once per
-    plan (the ghost) and once per animation or servo frame (the arm)."""
+    plan (the ghost) and once per animation or servo frame (the arm). It reads viser's own
+    attributes of the scene (`_urdf`, `_joint_map_values`, `_joint_frames`, `_load_meshes`,
+    `_scale`, viser 1.1); tests/test_server_view.py holds every frame to where `ViserUrdf`
+    puts it, so a viser that changes them fails there."""
 
     _posed_once = False
 
