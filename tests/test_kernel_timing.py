@@ -17,6 +17,19 @@ from workbench.smoothing.timing import (
 FIELDS = ("times", "positions", "v_entry", "v_peak", "v_exit", "accel")
 
 
+# paths of 1-40 points in 2-7 dimensions, joints in [-3, 3] rad
+PATHS = st.integers(2, 7).flatmap(
+    lambda d: arrays(
+        np.float64, st.tuples(st.integers(1, 40), st.just(d)), elements=st.floats(-3, 3)
+    )
+)
+
+
+def _limits(d: int) -> tuple[float, ...] | None:
+    """The UR3's velocity limits for 6 joints, else d limits from 0.5 to 6 rad/s."""
+    return None if d == 6 else tuple(np.linspace(0.5, 6.0, d))
+
+
 def _assert_same(path: np.ndarray, options: TimingOptions) -> None:
     a, b = time_parameterise(path, options), time_parameterise_reference(path, options)
     for name in FIELDS:
@@ -28,17 +41,12 @@ def _assert_same(path: np.ndarray, options: TimingOptions) -> None:
 
 @settings(max_examples=300, deadline=None)
 @given(
-    st.integers(2, 7).flatmap(
-        lambda d: arrays(
-            np.float64, st.tuples(st.integers(1, 40), st.just(d)), elements=st.floats(-3, 3)
-        )
-    ),
+    PATHS,
     st.sampled_from([1.0, 0.5, 0.37]),
     st.sampled_from([10.0, 0.0, 3.0, 90.0]),
 )
 def test_random_paths_are_timed_as_the_reference_times_them(path, speed_factor, corner):
-    d = path.shape[1]
-    limits = None if d == 6 else tuple(np.linspace(0.5, 6.0, d))
+    limits = _limits(path.shape[1])
     _assert_same(path, TimingOptions(velocity_limits=limits, speed_factor=speed_factor,
                                      corner_angle_deg=corner))  # fmt: skip
 
@@ -75,16 +83,11 @@ def _assert_same_velocities(path: np.ndarray, options: TimingOptions) -> None:
 
 @settings(max_examples=200, deadline=None)
 @given(
-    st.integers(2, 7).flatmap(
-        lambda d: arrays(
-            np.float64, st.tuples(st.integers(1, 40), st.just(d)), elements=st.floats(-3, 3)
-        )
-    ),
+    PATHS,
     st.sampled_from([1.0, 0.37]),
 )
 def test_random_paths_get_the_reference_waypoint_velocities(path, speed_factor):
-    d = path.shape[1]
-    limits = None if d == 6 else tuple(np.linspace(0.5, 6.0, d))
+    limits = _limits(path.shape[1])
     _assert_same_velocities(path, TimingOptions(velocity_limits=limits, speed_factor=speed_factor))
 
 
