@@ -30,6 +30,18 @@ def _limits(d: int) -> tuple[float, ...] | None:
     return None if d == 6 else tuple(np.linspace(0.5, 6.0, d))
 
 
+def _curve_with_repeats(rng: np.random.Generator, n_min: int, n_max: int, wave) -> np.ndarray:
+    """A smooth 6-D curve of n_min .. n_max - 1 samples, joint k = wave(rate t + k), with up to
+    three of its points repeating the one before (zero-length segments)."""
+    n = int(rng.integers(n_min, n_max))
+    t = np.linspace(0.0, 1.0, n)[:, None]
+    path = np.hstack([wave(t * rng.uniform(0.1, 3.0) + k) for k in range(6)])
+    for _ in range(int(rng.integers(0, 4))):
+        k = int(rng.integers(1, n))
+        path[k] = path[k - 1]
+    return path
+
+
 def _assert_same(path: np.ndarray, options: TimingOptions) -> None:
     a, b = time_parameterise(path, options), time_parameterise_reference(path, options)
     for name in FIELDS:
@@ -56,12 +68,7 @@ def test_smooth_curves_and_repeated_points_are_timed_as_the_reference_times_them
     # pair's own dot product decides; repeated points give zero-length segments
     rng = np.random.default_rng(4)
     for _ in range(300):
-        n = int(rng.integers(3, 150))
-        t = np.linspace(0.0, 1.0, n)[:, None]
-        path = np.hstack([np.sin(t * rng.uniform(0.1, 3.0) + k) for k in range(6)])
-        for _ in range(int(rng.integers(0, 4))):
-            k = int(rng.integers(1, n))
-            path[k] = path[k - 1]
+        path = _curve_with_repeats(rng, 3, 150, np.sin)
         _assert_same(path, TimingOptions(corner_angle_deg=float(rng.choice([10.0, 1.0]))))
 
 
@@ -95,13 +102,7 @@ def test_curves_with_repeated_points_get_the_reference_waypoint_velocities():
     # zero-length segments have no direction (0), and the ends take their one segment's
     rng = np.random.default_rng(6)
     for _ in range(100):
-        n = int(rng.integers(2, 120))
-        t = np.linspace(0.0, 1.0, n)[:, None]
-        path = np.hstack([np.cos(t * rng.uniform(0.1, 3.0) + k) for k in range(6)])
-        for _ in range(int(rng.integers(0, 4))):
-            k = int(rng.integers(1, n))
-            path[k] = path[k - 1]
-        _assert_same_velocities(path, TimingOptions())
+        _assert_same_velocities(_curve_with_repeats(rng, 2, 120, np.cos), TimingOptions())
 
 
 def test_a_straight_line_at_a_zero_degree_corner_has_every_junction_near_the_threshold():
