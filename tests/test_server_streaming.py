@@ -50,6 +50,37 @@ def _job(session, label: str, n: int):
     return next(j for j in session.jobs.history[n:] if j.label == label)
 
 
+def test_a_plan_shorter_than_the_busy_delay_toggles_no_control(tab, monkeypatch):
+    client, session = tab
+    session.busy_view.delay_s = 3600.0  # no plan lasts that long: the page must stay as it is
+    toggles: list[bool] = []
+    monkeypatch.setattr(session.controls, "set_busy", toggles.append)
+    _plan(session)
+    assert toggles == [] and not session.controls.buttons["Servo"].disabled
+
+
+def test_a_servo_that_lasts_disables_the_controls_and_enables_them_at_its_end(tab, monkeypatch):
+    client, session = tab
+    _plan(session)
+    session.busy_view.delay_s = 0.0
+    servo_button = session.controls.buttons["Servo"]
+    seen_disabled: list[bool] = []
+    show = session.run_panel.show
+
+    def held_until_busy_shows(*args, **kwargs):  # the servo waits at its first report
+        if not seen_disabled:
+            seen_disabled.append(wait_until(lambda: servo_button.disabled))
+        return show(*args, **kwargs)
+
+    monkeypatch.setattr(session.run_panel, "show", held_until_busy_shows)
+    n = len(session.jobs.history)
+    client.click(servo_button)
+    job = _job(session, "servo", n)
+    assert job.wait(WAIT_S) and session.jobs.wait_idle(WAIT_S)
+    assert seen_disabled == [True]
+    assert wait_until(lambda: not servo_button.disabled) and not session.busy_view.shown
+
+
 def test_servo_shows_its_first_frame_before_the_second_is_computed(tab):
     client, session = tab
     _plan(session)
@@ -83,7 +114,7 @@ def test_cancel_stops_the_servo_and_the_page_plans_again(tab):
     client.click(session.controls.buttons["Servo"])
     job = _job(session, "servo", n)
     assert wait_until(lambda: session.last_stream is not None and session.last_stream.log)
-    assert session.run_panel.cancel_button.visible
+    assert wait_until(lambda: session.run_panel.cancel_button.visible)  # shown once it lasts
     client.click(session.run_panel.cancel_button)
     assert job.wait(WAIT_S)
     assert job.state is JobState.CANCELLED

@@ -20,6 +20,7 @@ import viser
 
 from workbench.scene.model import PointScene, Scene
 from workbench.server import backend, live_tree
+from workbench.server.busy import DelayedBusy
 from workbench.server.controls import Controls
 from workbench.server.jobs import CancelToken, Job, JobRunner
 from workbench.server.scene_view import (
@@ -122,8 +123,9 @@ class Session:
         from workbench.server.inputs import guard_panel
 
         guard_panel(self.controls)  # before any other callback: values a page cannot offer
+        self.busy_view = DelayedBusy(self._on_busy)  # a short replan toggles nothing
         self.jobs = JobRunner(
-            name=f"session-{client.client_id}", on_busy=self._on_busy, on_error=self._on_job_error
+            name=f"session-{client.client_id}", on_busy=self.busy_view, on_error=self._on_job_error
         )
         self.outcome: backend.Outcome | None = None
         self.plan_params: dict[str, Any] | None = None  # options of the last plan started
@@ -199,6 +201,7 @@ class Session:
 
     def close(self) -> None:
         self.jobs.close(timeout=2.0)
+        self.busy_view.close()
 
     # -- scene ------------------------------------------------------------------------------
     def set_scene(self, scene: Scene | PointScene, *, announce: bool = True) -> None:
