@@ -152,10 +152,10 @@ def test_bench_peers_writes_results_json_with_every_required_field(tmp_path):
         assert not missing, (row["planner"], missing)
         assert row["runs"] == 2
     by_name = {row["planner"]: row for row in doc["rows"]}
-    ompl_totals = [
-        by_name[n]["total_time_median_s"]
-        for n in expected_ompl
-        if by_name[n]["total_time_median_s"] is not None
+    ompl_totals = [  # every OMPL row counts, its variants with options too
+        row["total_time_median_s"]
+        for n, row in by_name.items()
+        if n.startswith("ompl:") and row["total_time_median_s"] is not None
     ]
     irrt = by_name["irrt"]
     if irrt["total_time_median_s"] is not None and ompl_totals:

@@ -27,11 +27,30 @@ from workbench.peers import INSTALL_HINT, ompl_available
 
 log = logging.getLogger(__name__)
 
-OURS = ("irrt", "irrt+direct", "rrt-connect", "rrt", "rrt-star", "informed-rrt-star")
+OURS = (
+    "irrt",
+    "irrt+direct",
+    "irrt+tuned",
+    "rrt-connect",
+    "rrt",
+    "rrt-star",
+    "informed-rrt-star",
+)
 OURS_ASYMPTOTICALLY_OPTIMAL = ("rrt-star", "informed-rrt-star")
 # Rows that are a planner with options: "irrt+direct" first tries the straight motion, as
-# BIT* does (`try_direct`, off in the paper's IRRT).
-VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {"irrt+direct": ("irrt", {"try_direct": True})}
+# BIT* does (`try_direct`, off in the paper's IRRT). "irrt+tuned" is our fastest IRRT
+# configuration: also a 0.4 rad step (the spec's default is 0.2) and a round ellipsoid
+# (gamma = 1; default 0.5), chosen on other problems (seeds 100-149, README "Against OMPL").
+TUNED = {"try_direct": True, "step": 0.4, "gamma": 1.0}
+VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
+    "irrt+direct": ("irrt", {"try_direct": True}),
+    "irrt+tuned": ("irrt", TUNED),
+}
+# OMPL rows with options, so that a step we tune is tuned for OMPL too: its RRTConnect with
+# the tuned row's step as its range (BIT* has no range).
+OMPL_VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
+    "RRTConnect+range0.4": ("RRTConnect", {"step": TUNED["step"]}),
+}
 DEFAULT_RUNS = 50
 DEFAULT_BUDGET_S = 1.0
 DEFAULT_TIME_LIMIT_S = 10.0
@@ -155,9 +174,9 @@ def benchmark(
     from workbench.peers.ompl_adapter import ASYMPTOTICALLY_OPTIMAL, PLANNERS
 
     warm_up(checker)  # ours, then OMPL's bindings: neither's first timed run pays loading
-    ompl_planners = tuple(ompl_planners or PLANNERS)
+    ompl_planners = tuple(ompl_planners or (*PLANNERS, *OMPL_VARIANTS))
     warm = orchard_problems(1, WARM_UP_SEED, endpoint_tries=1, checker=checker)[0]
-    run_ompl(warm, ompl_planners[0], options)
+    run_ompl(warm, *_ompl_planner(ompl_planners[0], options))
     names = [*ours, *(ompl_name(p) for p in ompl_planners)]
     records: dict[str, list[dict[str, Any]]] = {n: [] for n in names}
     cases = orchard_problems(runs, seed, endpoint_tries=1, checker=checker)
@@ -167,16 +186,25 @@ def benchmark(
             planner, params = VARIANTS.get(row, (row, {}))
             records[row].append(run_planner(case, planner, params))
         for planner in ompl_planners:
-            records[ompl_name(planner)].append(run_ompl(case, planner, options))
+            records[ompl_name(planner)].append(run_ompl(case, *_ompl_planner(planner, options)))
     rows = []
     for planner in ours:
         mode = "first" if planner in OURS_ASYMPTOTICALLY_OPTIMAL else None
         rows.append(summarise(planner, mode, records[planner], direct))
     for planner in ompl_planners:
-        mode = options.mode if planner in ASYMPTOTICALLY_OPTIMAL else None
+        base = OMPL_VARIANTS.get(planner, (planner,))[0]
+        mode = options.mode if base in ASYMPTOTICALLY_OPTIMAL else None
         rows.append(summarise(ompl_name(planner), mode, records[ompl_name(planner)], direct))
     add_ratios(rows)
     return rows, records, direct
+
+
+def _ompl_planner(row: str, options):
+    """(OMPL planner, its options) of an OMPL row: a planner, or one of OMPL_VARIANTS."""
+    from dataclasses import replace
+
+    planner, changes = OMPL_VARIANTS.get(row, (row, {}))
+    return planner, replace(options, **changes)
 
 
 def direct_motion_valid(problem) -> bool:
@@ -212,6 +240,14 @@ def _notes(rows: list[dict[str, Any]], best: dict[str, Any] | None, params: dict
         f"`PathSimplifier` `{params['simplifier']}`; ours get the greedy shortcut and B-spline.",
         "Times are medians over the successful runs; samples are not exposed by OMPL's RRT and "
         "RRTConnect (-). BIT*'s samples are batches x samples per batch.",
+        "Rows with options: "
+        + "; ".join(
+            f"{name} = {planner} with "
+            + ", ".join(f"{k}={v}" for k, v in changes.items())
+            + (" (range)" if name in OMPL_VARIANTS else "")
+            for name, (planner, changes) in (*VARIANTS.items(), *OMPL_VARIANTS.items())
+        )
+        + ".",
     ]
     n_direct, n_runs = params["direct_motion_valid"], params["runs"]
     lines.append(
@@ -329,6 +365,9 @@ def run(args: argparse.Namespace) -> int:
         params=params,
         machine=output.machine,
         time_limit_s=options.time_limit_s,
-        settings={name: VARIANTS[name][1] for name in records if name in VARIANTS},
+        settings={
+            **{name: VARIANTS[name][1] for name in records if name in VARIANTS},
+            **{ompl_name(v): changes for v, (_, changes) in OMPL_VARIANTS.items()},
+        },
     )
     return 0, paths["md"].read_text(encoding="utf-8")
