@@ -130,3 +130,46 @@ def test_the_distance_is_below_that_of_two_points_of_the_shapes(seed):
     pa, pb = points(a, 400), points(b, 400)
     nearest = np.min(np.linalg.norm(pa[:, None, :] - pb[None, :, :], axis=2))
     assert distance(a, b) <= nearest + 1e-12
+
+
+# -- the simplex step -------------------------------------------------------------------------
+
+
+def nearest_on_hull(points: np.ndarray) -> np.ndarray:
+    """The point of the convex hull of points (k, 3), k <= 4, nearest the origin: every face's
+    affine projection, kept where its barycentric weights are >= 0 (numpy, all faces)."""
+    best = points[np.argmin(np.linalg.norm(points, axis=1))]
+    k = len(points)
+    for mask in range(1, 1 << k):
+        face = points[[j for j in range(k) if mask >> j & 1]]
+        if len(face) < 2:
+            continue
+        E = (face[1:] - face[0]).T  # min |face[0] + E mu|
+        mu, *_ = np.linalg.lstsq(E, -face[0], rcond=None)
+        if np.all(mu >= 0) and mu.sum() <= 1:
+            p = face[0] + E @ mu
+            if np.linalg.norm(p) < np.linalg.norm(best):
+                best = p
+    return best
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.integers(1, 3), st.integers(0, 2**31))
+def test_a_gjk_step_finds_the_simplexs_nearest_point_among_the_newest_points_faces(k, seed):
+    """The step looks only at the faces that hold the newest point; after a face whose nearest
+    point is v and a new point w past GJK's stopping test (w . v < |v|^2), the whole simplex's
+    nearest point is among them, as an exhaustive search over every face finds."""
+    rng = np.random.default_rng(seed)
+    face = rng.normal(size=(k, 3)) + rng.normal(size=3) * 2.0
+    v = nearest_on_hull(face)
+    while True:
+        w = rng.normal(size=3) * 2.0
+        if w @ v < (v @ v) * (1.0 - 1e-3):
+            break
+    W = np.zeros((4, 3))
+    W[:k], W[k] = face, w
+    out = np.empty(3)
+    scratch = (np.empty(4, dtype=np.int64), np.empty((3, 3)), np.empty(3), np.empty(3))
+    gjk._closest_on_simplex(W, k + 1, out, *scratch)
+    expected = nearest_on_hull(np.vstack([face, w]))
+    assert np.linalg.norm(out - expected) <= 1e-9 * (1.0 + np.linalg.norm(expected))
