@@ -81,9 +81,10 @@ def _closest_on_simplex(W, n, v, keep, G, rhs, mu) -> int:
     segment from v towards w comes nearer the origin than v: the nearest point of the new
     simplex is not in the old face, and a face without w holds no point nearer than v (van den
     Bergen, "Collision Detection in Interactive 3D Environments", 4.3.3). 8 of the 15 faces of
-    a tetrahedron, 4 of 7, 2 of 3: the fallback's distances 0.89x the time. Any v still gives
-    a certified bound (the support points decide it, not this step), so a rounding that this
-    choice could change would change the iterates only, never the bound's validity.
+    a tetrahedron, 4 of 7, 2 of 3 (the exact fallback's replayed edge calls: 0.89x the time,
+    scripts/exact_replay.py). Any v still gives a certified bound (the support points decide
+    it, not this step), so a rounding that this choice could change would change the iterates
+    only, never the bound's validity.
     keep (4,), G (3, 3), rhs (3,), mu (3,): scratch."""
     best = math.inf
     top = 1 << (n - 1)
