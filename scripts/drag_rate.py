@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from latency import CHROMIUM_ARGS, free_port  # noqa: E402  (the sibling script's setup)
+from latency import page_session  # noqa: E402  (the sibling script's page)
 
 RATE_HZ = 30.0
 RADIUS_M = 0.03
@@ -32,42 +32,29 @@ def main() -> int:
     ap.add_argument("--seconds", type=float, default=3.0)
     args = ap.parse_args()
 
-    from playwright.sync_api import sync_playwright
-
     from workbench.scene import random_scene
-    from workbench.server import Workbench
 
-    app = Workbench(host="127.0.0.1", port=free_port())
     finished = []
-    try:
-        with sync_playwright() as p:
-            browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
-            page = browser.new_page(viewport={"width": 1280, "height": 800})
-            page.goto(app.url)
-            page.wait_for_selector("canvas", timeout=120_000)
-            (session,) = app.wait_for_sessions(1)
-            session.controls.live_replan.value = True
-            for seed in range(args.scenes):
-                scene = random_scene(seed)
-                session.jobs.wait_idle(60)
-                session.set_scene(scene, announce=False)
-                session.jobs.wait_idle(60)
-                centre = np.asarray(scene.target.center)
-                first = len(session.jobs.history)
-                t0, k = time.perf_counter(), 0
-                while time.perf_counter() - t0 < args.seconds:
-                    a = 2.0 * np.pi * k / (3.0 * RATE_HZ)  # once round in 3 s
-                    offset = RADIUS_M * np.array([np.cos(a), np.sin(a), 0.0])
-                    session.move_target(tuple(centre + offset), final=False)
-                    k += 1
-                    time.sleep(1.0 / RATE_HZ)
-                session.jobs.wait_idle(60)
-                states = collections.Counter(j.state.value for j in session.jobs.history[first:])
-                finished.append(states["done"])
-                print(f"seed {seed}: {k} moves, jobs {dict(states)}", flush=True)
-            browser.close()
-    finally:
-        app.stop()
+    with page_session() as session:
+        session.controls.live_replan.value = True
+        for seed in range(args.scenes):
+            scene = random_scene(seed)
+            session.jobs.wait_idle(60)
+            session.set_scene(scene, announce=False)
+            session.jobs.wait_idle(60)
+            centre = np.asarray(scene.target.center)
+            first = len(session.jobs.history)
+            t0, k = time.perf_counter(), 0
+            while time.perf_counter() - t0 < args.seconds:
+                a = 2.0 * np.pi * k / (3.0 * RATE_HZ)  # once round in 3 s
+                offset = RADIUS_M * np.array([np.cos(a), np.sin(a), 0.0])
+                session.move_target(tuple(centre + offset), final=False)
+                k += 1
+                time.sleep(1.0 / RATE_HZ)
+            session.jobs.wait_idle(60)
+            states = collections.Counter(j.state.value for j in session.jobs.history[first:])
+            finished.append(states["done"])
+            print(f"seed {seed}: {k} moves, jobs {dict(states)}", flush=True)
     print(
         f"replans finished in {args.seconds:g} s of dragging: {finished}, "
         f"median {np.median(finished):g}"

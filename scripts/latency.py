@@ -12,6 +12,7 @@ tree and status have been handed to viser. Prints the median and p90 and writes 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import socket
 import sys
@@ -37,6 +38,30 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+@contextlib.contextmanager
+def page_session():
+    """The workbench served on a free loopback port and opened in headless Chromium (one tab):
+    yields that tab's session; the browser and the server are stopped afterwards."""
+    from playwright.sync_api import sync_playwright
+
+    from workbench.server import Workbench
+
+    app = Workbench(host="127.0.0.1", port=free_port())
+    try:
+        with sync_playwright() as p:
+            browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
+            try:
+                page = browser.new_page(viewport={"width": 1280, "height": 800})
+                page.goto(app.url)
+                page.wait_for_selector("canvas", timeout=120_000)
+                (session,) = app.wait_for_sessions(1)
+                yield session
+            finally:
+                browser.close()
+    finally:
+        app.stop()
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenes", type=int, default=20)
@@ -44,53 +69,40 @@ def main() -> int:
     ap.add_argument("--out", default=None, help="write the measurements as JSON here")
     args = ap.parse_args()
 
-    from playwright.sync_api import sync_playwright
-
     from workbench.scene import random_scene, validate_scene
-    from workbench.server import Workbench
 
-    app = Workbench(host="127.0.0.1", port=free_port())
     rows = []
-    try:
-        with sync_playwright() as p:
-            browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
-            page = browser.new_page(viewport={"width": 1280, "height": 800})
-            page.goto(app.url)
-            page.wait_for_selector("canvas", timeout=120_000)
-            (session,) = app.wait_for_sessions(1)
-            for seed in range(args.first_seed, args.first_seed + args.scenes):
-                scene = random_scene(seed)
-                session.jobs.wait_idle(60)
-                session.set_scene(scene, announce=False)
-                center = np.asarray(scene.target.center)
-                for off in OFFSETS:
-                    moved = scene.with_target(tuple(center + off))
-                    try:
-                        validate_scene(moved)
-                    except ValueError:
-                        continue
-                    job = session.move_target(tuple(center + off), final=True)
-                    job.wait(300)
-                    t = session.timings[-1]
-                    out = session.outcome
-                    rows.append(
-                        {
-                            "seed": seed,
-                            "status": t.status,
-                            "latency_s": None if t.drawn is None else t.drawn - t.requested,
-                            "planning_s": out.stats.get("planning_time_s") if out else None,
-                            "smoothing_s": out.stats.get("smoothing_time_s") if out else None,
-                            "endpoint_s": out.stats.get("endpoint_time_s") if out else None,
-                            "tree_nodes": out.stats.get("tree_nodes") if out else None,
-                        }
-                    )
-                    lat = rows[-1]["latency_s"]
-                    shown = "not drawn (the plan was lost)" if lat is None else f"{lat:.3f} s"
-                    print(f"seed {seed:3d}: {t.status or 'no result':18s} {shown}", flush=True)
-                    break
-            browser.close()
-    finally:
-        app.stop()
+    with page_session() as session:
+        for seed in range(args.first_seed, args.first_seed + args.scenes):
+            scene = random_scene(seed)
+            session.jobs.wait_idle(60)
+            session.set_scene(scene, announce=False)
+            center = np.asarray(scene.target.center)
+            for off in OFFSETS:
+                moved = scene.with_target(tuple(center + off))
+                try:
+                    validate_scene(moved)
+                except ValueError:
+                    continue
+                job = session.move_target(tuple(center + off), final=True)
+                job.wait(300)
+                t = session.timings[-1]
+                out = session.outcome
+                rows.append(
+                    {
+                        "seed": seed,
+                        "status": t.status,
+                        "latency_s": None if t.drawn is None else t.drawn - t.requested,
+                        "planning_s": out.stats.get("planning_time_s") if out else None,
+                        "smoothing_s": out.stats.get("smoothing_time_s") if out else None,
+                        "endpoint_s": out.stats.get("endpoint_time_s") if out else None,
+                        "tree_nodes": out.stats.get("tree_nodes") if out else None,
+                    }
+                )
+                lat = rows[-1]["latency_s"]
+                shown = "not drawn (the plan was lost)" if lat is None else f"{lat:.3f} s"
+                print(f"seed {seed:3d}: {t.status or 'no result':18s} {shown}", flush=True)
+                break
     ok = [r["latency_s"] for r in rows if r["status"] == "success"]
     lat = np.array([r["latency_s"] for r in rows if r["latency_s"] is not None])
     summary = {
