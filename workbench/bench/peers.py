@@ -192,7 +192,7 @@ def benchmark(
         mode = "first" if planner in OURS_ASYMPTOTICALLY_OPTIMAL else None
         rows.append(summarise(planner, mode, records[planner], direct))
     for planner in ompl_planners:
-        base = OMPL_VARIANTS.get(planner, (planner,))[0]
+        base, _ = _ompl_planner(planner, options)
         mode = options.mode if base in ASYMPTOTICALLY_OPTIMAL else None
         rows.append(summarise(ompl_name(planner), mode, records[ompl_name(planner)], direct))
     add_ratios(rows)
