@@ -26,8 +26,10 @@ from workbench.bench.peers import direct_motion_valid
 from workbench.bench.planning import orchard_problems, warm_up
 
 
-def search_cases():
-    cases = orchard_problems(50, 0, endpoint_tries=1)
+def search_cases(runs: int = 50, first_seed: int = 0):
+    """`bench peers`' problems of scenes first_seed .. first_seed + runs - 1 (one X_end each)
+    whose straight start -> X_end motion collides: those where a planner must search."""
+    cases = orchard_problems(runs, first_seed, endpoint_tries=1)
     return [c for c in cases if not direct_motion_valid(c.problem)]
 
 

@@ -15,11 +15,15 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
+from pathlib import Path
 
 import numpy as np
 
-from workbench.bench.peers import direct_motion_valid
-from workbench.bench.planning import orchard_problems, run_planner, warm_up
+from workbench.bench.planning import run_planner, warm_up
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from exact_replay import search_cases  # noqa: E402  (the sibling script's problem set)
 
 
 def main() -> int:
@@ -31,9 +35,8 @@ def main() -> int:
     configs = json.loads(args.configs)
 
     warm_up("kernel")
-    cases = orchard_problems(args.runs, args.first_seed, endpoint_tries=1)
-    search = [c for c in cases if not direct_motion_valid(c.problem)]
-    print(f"{len(search)} of {len(cases)} problems need a search")
+    search = search_cases(args.runs, args.first_seed)
+    print(f"{len(search)} of {args.runs} problems need a search")
     for params in configs:
         records = [run_planner(c, "irrt", params) for c in search]
         ok = [r for r in records if r["success"]]
