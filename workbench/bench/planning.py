@@ -207,10 +207,8 @@ def benchmark(
 @functools.cache
 def warm_up(checker: str = DEFAULT_CHECKER) -> None:
     """Once per process, before anything is timed: one untimed plan and smoothing with
-    `checker`, so that numba's cached kernels are loaded and the lazily imported modules
-    (scipy.interpolate for the B-spline) are in, instead of inside the first timed run."""
-    from scipy.interpolate import BSpline  # noqa: F401  (what the smoothing imports lazily)
-
+    `checker`, so that numba's cached kernels are loaded, instead of inside the first timed
+    run."""
     warm = orchard_problems(1, WARM_UP_SEED, checker=checker)[0]
     for planner in ("irrt", "rrt-connect"):
         run_planner(warm, planner, {})

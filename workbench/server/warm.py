@@ -1,7 +1,6 @@
 """The process warmed up in the background when the server starts, so that the first plan a
 user triggers (dragging the fruit, pressing Plan) does not pay for what every process pays
-once: scipy.interpolate's import (about 0.4 s; the B-spline imports it lazily so that the
-command line does not) and the loading of numba's cached kernels (about 0.6 s)."""
+once: the loading of numba's cached kernels (about 0.6 s)."""
 
 from __future__ import annotations
 

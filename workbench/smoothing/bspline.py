@@ -6,14 +6,11 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from workbench.planners.space import ValidityChecker, has_path_check
-
-if TYPE_CHECKING:
-    from scipy.interpolate import BSpline
+from workbench.smoothing.spline import BSplineCurve
 
 NORMS = ("euclidean", "max")
 
@@ -45,24 +42,20 @@ def clamped_knots(control: np.ndarray, k: int) -> np.ndarray:
     return _knots_from(chord_parameters(control), k)
 
 
-def bspline_curve(control: np.ndarray, degree: int = 3) -> BSpline:
+def bspline_curve(control: np.ndarray, degree: int = 3) -> BSplineCurve:
     """The clamped B-spline (eq. 5, P(t) = sum_i P_i F_{i,k}(t), order k = degree + 1) with
     the given control points (p, d), t in [0, 1]. The degree drops to p - 1 for p <= 3."""
     control = np.asarray(control, dtype=np.float64)
     return _curve(control, chord_parameters(control), degree)
 
 
-def _curve(control: np.ndarray, u: np.ndarray, degree: int) -> BSpline:
-    # imported here: scipy.interpolate takes about half a second to import, and a pick whose
-    # path is a straight segment (or a CLI command that never smooths) needs no curve
-    from scipy.interpolate import BSpline
-
+def _curve(control: np.ndarray, u: np.ndarray, degree: int) -> BSplineCurve:
     k = min(degree, control.shape[0] - 1)
-    return BSpline(_knots_from(u, k), control, k, extrapolate=False)
+    return BSplineCurve(_knots_from(u, k), np.ascontiguousarray(control), k)
 
 
 def dense_samples(
-    curve: BSpline, resolution: float, norm: str = "euclidean"
+    curve: BSplineCurve, resolution: float, norm: str = "euclidean"
 ) -> tuple[np.ndarray, np.ndarray]:
     """Parameters (m,) and points (m, d) of the curve with consecutive points at most
     `resolution` apart in `norm` (`max`: no joint changes more; `euclidean`: hence also in
@@ -131,7 +124,7 @@ class BSplineResult:
     path_checked: bool = False
 
 
-def _offending_spans(curve: BSpline, t: np.ndarray, bad_segments: np.ndarray) -> set[int]:
+def _offending_spans(curve: BSplineCurve, t: np.ndarray, bad_segments: np.ndarray) -> set[int]:
     """Knot spans s (t_s <= u < t_{s+1}) containing a colliding sample segment."""
     knots, k = curve.t, curve.k
     spans: set[int] = set()
