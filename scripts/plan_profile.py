@@ -24,7 +24,8 @@ import numpy as np
 from workbench import planners
 from workbench.api import solve
 from workbench.bench.planning import orchard_problems
-from workbench.planners import make_options
+from workbench.planners import make_options, parse_param_strings
+from workbench.planners.registry import typed_params
 from workbench.smoothing import SmoothingOptions
 
 
@@ -76,10 +77,7 @@ def main() -> None:
     parser.add_argument("--param", action="append", default=[], help="planner option key=value")
     parser.add_argument("--cprofile", type=int, default=0, help="show the top N functions")
     args = parser.parse_args()
-    params = {}
-    for pair in args.param:
-        key, value = pair.split("=", 1)
-        params[key] = {"true": True, "false": False}.get(value, value)
+    params = typed_params(args.planner, parse_param_strings(args.param))
     options = make_options(args.planner, **params)
     cases = orchard_problems(args.runs, args.seed)
     rows = []
