@@ -23,7 +23,7 @@ import numpy as np
 
 from workbench import planners
 from workbench.api import solve
-from workbench.bench.planning import orchard_problems
+from workbench.bench.planning import orchard_problems, warm_up
 from workbench.planners import make_options, parse_param_strings
 from workbench.planners.registry import typed_params
 from workbench.smoothing import SmoothingOptions
@@ -80,6 +80,7 @@ def main() -> None:
     params = typed_params(args.planner, parse_param_strings(args.param))
     options = make_options(args.planner, **params)
     cases = orchard_problems(args.runs, args.seed)
+    warm_up()  # numba's cache loads and the first plan's one-off costs stay out of the numbers
     rows = []
     profiler = cProfile.Profile() if args.cprofile else None
     for case in cases:
