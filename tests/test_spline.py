@@ -89,3 +89,11 @@ def test_results_are_shaped_as_scipys():
     ours, ref = bspline_curve(control), BSpline(clamped_knots(control, 3), control, 3)
     for x in (0.3, np.array([0.3]), np.linspace(0, 1, 6).reshape(2, 3)):
         assert ours(x).shape == ref(x).shape
+
+
+def test_to_scipy_gives_the_same_curve_with_scipys_methods():
+    control = np.array([[0.0, 1.0], [1.0, 3.0], [2.0, -1.0], [4.0, 0.0], [5.0, 2.0]])
+    curve = bspline_curve(control)
+    x = np.linspace(0.0, 1.0, 11)
+    np.testing.assert_array_equal(curve.to_scipy()(x), curve(x))
+    assert curve.to_scipy().derivative()(x).shape == (11, 2)

@@ -30,3 +30,10 @@ class BSplineCurve:
         out = np.empty((x.size, self.c.shape[1]))
         spline.evaluate(self.t, self.c, self.k, np.ascontiguousarray(x).ravel(), out)
         return out.reshape(x.shape + (self.c.shape[1],))
+
+    def to_scipy(self):
+        """The same curve as a `scipy.interpolate.BSpline` (derivatives, integrals, roots), for
+        the caller who needs more than its values (imports scipy.interpolate)."""
+        from scipy.interpolate import BSpline
+
+        return BSpline(self.t, self.c, self.k, extrapolate=False)
