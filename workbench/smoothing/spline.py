@@ -12,8 +12,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from workbench.kernel import spline
-
 
 @dataclass(frozen=True)
 class BSplineCurve:
@@ -26,6 +24,10 @@ class BSplineCurve:
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         """Parameters of any shape S -> points (*S, d), as scipy shapes them."""
+        # imported here, as the timing's kernel is: importing workbench.smoothing stays free of
+        # numba for the commands that never smooth
+        from workbench.kernel import spline
+
         x = np.asarray(x, dtype=np.float64)
         out = np.empty((x.size, self.c.shape[1]))
         spline.evaluate(self.t, self.c, self.k, np.ascontiguousarray(x).ravel(), out)
