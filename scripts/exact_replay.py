@@ -65,10 +65,14 @@ def replay(path: str, repeats: int) -> None:
         (fallbacks[int(r[0])], r[1:7].copy(), r[7:13].copy(), None if r[13] < 0 else float(r[13]))
         for r in recorded
     ]
+    for f in fallbacks:  # each pass as the plans made it: from fresh worlds
+        f.reset_counters()
     verdicts = [f.is_motion_valid(a, b, t) for f, a, b, t in calls]
     agree = sum(v == bool(r[14]) for v, r in zip(verdicts, recorded, strict=True))
     best = np.inf
     for _ in range(repeats):
+        for f in fallbacks:
+            f.reset_counters()
         t0 = time.perf_counter()
         for f, a, b, t in calls:
             f.is_motion_valid(a, b, t)
