@@ -14,10 +14,7 @@ import hashlib
 
 import numpy as np
 
-from workbench.api import solve
-from workbench.bench.planning import orchard_problems
-from workbench.planners import make_options
-from workbench.smoothing import SmoothingOptions
+from workbench.bench.planning import orchard_problems, solve_case
 
 
 def answer_bytes(result) -> bytes:
@@ -40,15 +37,7 @@ def main() -> None:
     digest = hashlib.sha256()
     for case in orchard_problems(args.runs, args.seed):
         for planner in args.planners:
-            result = solve(
-                case.problem,
-                planner,
-                make_options(planner),
-                SmoothingOptions(),
-                np.random.default_rng(case.seed),
-                seed=case.seed,
-            )
-            digest.update(answer_bytes(result))
+            digest.update(answer_bytes(solve_case(case, planner, {})))
     print(f"{args.runs} problems x {len(args.planners)} planners: {digest.hexdigest()[:8]}")
 
 

@@ -108,18 +108,25 @@ def independent_recheck(problem: Problem, path: np.ndarray) -> bool:
     return True
 
 
-def run_planner(
+def solve_case(
     case: Case, planner: str, params: dict[str, Any], smoothing: SmoothingOptions | None = None
-) -> dict[str, Any]:
-    options = make_options(planner, **params)
-    result = solve(
+):
+    """The benchmark's run of `planner` on one case: its options from `params`, its generator
+    seeded by the case (the same answer wherever it runs)."""
+    return solve(
         case.problem,
         planner,
-        options,
+        make_options(planner, **params),
         smoothing or SmoothingOptions(),
         np.random.default_rng(case.seed),
         seed=case.seed,
     )
+
+
+def run_planner(
+    case: Case, planner: str, params: dict[str, Any], smoothing: SmoothingOptions | None = None
+) -> dict[str, Any]:
+    result = solve_case(case, planner, params, smoothing)
     record: dict[str, Any] = {
         "success": result.success,
         "status": result.status,
