@@ -75,8 +75,9 @@ def test_smoothing_a_plan_does_not_import_scipy_interpolate():
         from workbench.scene import random_scene
         from workbench.server.warm import WARM_UP_SEED
         result = api.plan(random_scene(WARM_UP_SEED), "irrt", seed=WARM_UP_SEED)
-        smoothed = result.smoothed_path.shape[0] > result.shortcut_path.shape[0]  # a curve
-        print(result.success and smoothed, "scipy.interpolate" in sys.modules)
+        # a curve was built: more than two control points, and it was kept (no fall-back)
+        curve = result.shortcut_path.shape[0] > 2 and not result.stats["smoothing_fell_back"]
+        print(result.success and curve, "scipy.interpolate" in sys.modules)
         """
     )
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
