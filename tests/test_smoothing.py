@@ -15,6 +15,7 @@ from workbench.smoothing import (
     SmoothingOptions,
     TimingOptions,
     bspline_curve,
+    densify_polyline,
     euclidean_length,
     greedy_shortcut,
     joint_path_cost,
@@ -219,6 +220,38 @@ class CountingFreeSpace(FreeSpace):
     def is_state_valid(self, x):
         self.states.append(np.array(x))
         return True
+
+
+def densify_one_segment_at_a_time(path, resolution, norm):
+    """densify_polyline as it was written before it was vectorised (round 13): the reference."""
+    rows = [path[:1]]
+    for a, b in zip(path[:-1], path[1:], strict=True):
+        diff = (b - a)[None]
+        gap = np.max(np.abs(diff), axis=1) if norm == "max" else np.linalg.norm(diff, axis=1)
+        n = max(1, math.ceil(float(gap[0]) / resolution))
+        seg = a + (np.arange(1, n + 1) / n)[:, None] * (b - a)
+        seg[-1] = b
+        rows.append(seg)
+    return np.vstack(rows)
+
+
+def test_densify_polyline_hand_computed():
+    # (0,0) -> (1,0): ceil(1 / 0.3) = 4 steps of 0.25; (1,0) -> (1,0.2): one step; the
+    # repeated vertex (1,0.2) -> (1,0.2): one point, itself
+    path = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 0.2], [1.0, 0.2]])
+    out = densify_polyline(path, 0.3)
+    want = [[0, 0], [0.25, 0], [0.5, 0], [0.75, 0], [1, 0], [1, 0.2], [1, 0.2]]
+    np.testing.assert_array_equal(out, want)
+    np.testing.assert_array_equal(densify_polyline(path[:1], 0.3), path[:1])
+
+
+@SETTINGS
+@given(paths, st.sampled_from(["euclidean", "max"]), st.floats(0.01, 2.0))
+def test_densify_polyline_is_the_segment_loop_bit_for_bit(path, norm, resolution):
+    out = densify_polyline(path, resolution, norm)
+    want = densify_one_segment_at_a_time(path, resolution, norm)
+    assert out.shape == want.shape
+    assert out.tobytes() == want.tobytes()
 
 
 @SETTINGS

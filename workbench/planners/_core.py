@@ -262,6 +262,8 @@ class Run:
 
     def log_nodes(self, lo: int, hi: int) -> np.ndarray:
         """(hi - lo, d) coordinates of the logged nodes lo..hi-1, in insertion order."""
+        if len(self.trees) == 1:  # one tree logs its nodes in its own order: gid = index
+            return self.trees[0].x[lo:hi].copy()
         out = np.empty((hi - lo, self.dim))
         for tree in self.trees:
             gid = tree.gid[: tree.n]
@@ -340,19 +342,22 @@ class Run:
     def result(self, status: Status, path: np.ndarray | None) -> PlanResult:
         n = len(self.log_tree)
         nodes = self.log_nodes(0, n)
-        parents = np.full(n, -1, dtype=np.int64)
         tree_ids = np.array(self.log_tree, dtype=np.int64).reshape(n)
-        for tree in self.trees:  # final parents (RRT* rewiring changes them)
-            m = tree.n
-            par = tree.parent[:m]
-            has = par >= 0
-            parents[tree.gid[:m][has]] = tree.gid[par[has]]
+        if len(self.trees) == 1:  # final parents (RRT* rewiring changes them), gid = index
+            parents = self.trees[0].parent[:n].copy()
+        else:
+            parents = np.full(n, -1, dtype=np.int64)
+            for tree in self.trees:
+                m = tree.n
+                par = tree.parent[:m]
+                has = par >= 0
+                parents[tree.gid[:m][has]] = tree.gid[par[has]]
         if status is not Status.SUCCESS or path is None:
             path = np.zeros((0, self.dim))
             cost = float("nan")
         else:
-            seg = np.diff(path, axis=0) * self.space.weights
-            cost = float(np.sum(np.sqrt(np.einsum("ij,ij->i", seg, seg))))
+            seg = (path[1:] - path[:-1]) * self.space.weights  # np.diff's own subtraction
+            cost = float(np.sqrt(np.einsum("ij,ij->i", seg, seg)).sum())
         stats = PlanStats(
             iterations=self.iterations,
             samples=self.samples,

@@ -96,16 +96,25 @@ def dense_samples(
 
 def densify_polyline(path: np.ndarray, resolution: float, norm: str = "euclidean") -> np.ndarray:
     """(n, d) -> (m, d): the same polyline with points inserted so that no segment is longer
-    than `resolution` (in `norm`); every input vertex is kept."""
+    than `resolution` (in `norm`); every input vertex is kept.
+
+    Segment a -> b gets n = max(1, ceil(|b - a| / resolution)) points a + (k / n)(b - a),
+    k = 1..n, the last one exactly b (a + (b - a) can round away from b), written into one
+    array allocated up front (tests/test_smoothing.py holds it to the segment-by-segment
+    stacking it replaced, bit for bit)."""
     path = np.asarray(path, dtype=np.float64)
-    rows = [path[:1]]
-    for a, b in zip(path[:-1], path[1:], strict=True):
-        n = max(1, math.ceil(float(_gap((b - a)[None], norm)[0]) / resolution))
-        t = (np.arange(1, n + 1) / n)[:, None]
-        seg = a + t * (b - a)
-        seg[-1] = b  # exact vertex (a + (b - a) can round away from b)
-        rows.append(seg)
-    return np.vstack(rows)
+    if path.shape[0] < 2:
+        return path[:1].copy()
+    diff = path[1:] - path[:-1]
+    counts = [max(1, math.ceil(gap / resolution)) for gap in _gap(diff, norm).tolist()]
+    out = np.empty((1 + sum(counts), path.shape[1]))
+    out[0] = path[0]
+    row = 1
+    for s, n in enumerate(counts):
+        out[row : row + n] = path[s] + (np.arange(1, n + 1) / n)[:, None] * diff[s]
+        row += n
+        out[row - 1] = path[s + 1]
+    return out
 
 
 @dataclass(frozen=True, kw_only=True)
