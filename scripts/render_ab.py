@@ -1,15 +1,23 @@
-"""Same-process A/B of a frame's cost: `RGBDCamera.render` against round 6's route (the numpy
-packer `_pack_reference`, the noise drawn in the serial depth loop), frame by frame alternating
-over the servo frames of seeded picks (whole 640x480 frames, depth noise), the images checked
-equal. On a machine whose speed drifts within minutes the ratio is the measurement.
+"""Same-process A/B of a frame's cost, frame by frame alternating over the servo frames of
+seeded picks (whole 640x480 frames, depth noise), the images checked equal. On a machine whose
+speed drifts within minutes the ratio is the measurement.
 
-    .venv/bin/python scripts/render_ab.py --scenes 10
+    .venv/bin/python scripts/render_ab.py --scenes 10                     # round 6's route
+    .venv/bin/python scripts/render_ab.py --scenes 10 --against /tmp/old  # a checkout's kernel
+
+Without `--against`: `RGBDCamera.render` against round 6's route (the numpy packer
+`_pack_reference`, the noise drawn in the serial depth loop). With it: this checkout's
+`workbench/kernel/raster.py` against the other checkout's, both loaded from their files as
+separate modules (a module loaded that way renders slower than the imported package here, so
+both sides are loaded alike; the same file on both sides measures 1.00x).
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import time
+from pathlib import Path
 
 import numpy as np
 from render_cost import servo_poses
@@ -35,17 +43,65 @@ class Round6Camera(RGBDCamera):
         return Frame(color=out.color, depth=depth, labels=out.labels, oMc=oMc)
 
 
+def raster_from(path: Path, name: str):
+    """The raster kernel module of the file `path`, loaded under `name`."""
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+class KernelCamera(RGBDCamera):
+    """`RGBDCamera.render` with the cast and the depth image of a given raster module."""
+
+    def __init__(self, intrinsics, kernel) -> None:
+        super().__init__(intrinsics)
+        self.kernel = kernel
+
+    def render(self, scene, oMc, rng=None, roi=None):
+        cam, opt, k = self.camera, self.options, self.kernel
+        oMc = np.asarray(oMc, dtype=np.float64)
+        prims, crops = self._pack(scene, oMc, roi)
+        if self._inv_len is None:
+            self._inv_len = k.inverse_ray_lengths(self._xs, self._ys)
+        out = k.cast(
+            prims, crops, self._xs, self._ys, (cam.fx, cam.fy, cam.cx, cam.cy), opt.ambient,
+            opt.background_bgr, inv_len=self._inv_len, depth_range=(cam.d_min, cam.d_max),
+        )  # fmt: skip
+        depth = k.depth_image(
+            out.zbuf, cam.d_min, cam.d_max, opt.depth_noise_k, rng, n_valid=out.n_valid,
+            row_valid=out.row_valid,
+        )  # fmt: skip
+        return Frame(color=out.color, depth=depth, labels=out.labels, oMc=oMc)
+
+
+def cameras(intrinsics, against: Path | None) -> tuple[RGBDCamera, RGBDCamera]:
+    """(this, other): the two renderers compared."""
+    if against is None:
+        return RGBDCamera(intrinsics), Round6Camera(intrinsics)
+    here = Path(__file__).resolve().parents[1] / "workbench" / "kernel" / "raster.py"
+    ours = KERNELS.setdefault("this", raster_from(here, "raster_this"))
+    other = KERNELS.setdefault(
+        "other", raster_from(against / "workbench" / "kernel" / "raster.py", "raster_other")
+    )
+    return KernelCamera(intrinsics, ours), KernelCamera(intrinsics, other)
+
+
+KERNELS: dict[str, object] = {}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenes", type=int, default=10)
     parser.add_argument("--seed", type=int, default=0, help="first scene seed")
+    parser.add_argument("--against", type=Path, help="another checkout, its raster kernel")
     args = parser.parse_args()
     new_t, old_t = [], []
     for seed in range(args.seed, args.seed + args.scenes):
         scene, poses = servo_poses(seed)
-        new, old = RGBDCamera(scene.intrinsics), Round6Camera(scene.intrinsics)
+        new, old = cameras(scene.intrinsics, args.against)
         new.render(scene, poses[0] if poses else np.eye(4), np.random.default_rng(0))
-        old._inv_len = new._inv_len
+        old.render(scene, poses[0] if poses else np.eye(4), np.random.default_rng(0))
         for k, oMc in enumerate(poses):
             order = [(new, new_t), (old, old_t)]
             frames = []
@@ -54,13 +110,20 @@ def main() -> None:
                 frames.append(camera.render(scene, oMc, np.random.default_rng(k)))
                 times.append(time.perf_counter() - t0)
             a, b = frames
-            if not (np.array_equal(a.depth, b.depth) and np.array_equal(a.color, b.color)):
+            same = (
+                np.array_equal(a.depth, b.depth)
+                and np.array_equal(a.color, b.color)
+                and np.array_equal(a.labels, b.labels)
+            )
+            if not same:
                 raise SystemExit(f"scene {seed}, frame {k}: the two routes' images differ")
     n, o = 1e3 * np.array(new_t), 1e3 * np.array(old_t)
+    other = "round 6's route" if args.against is None else f"{args.against}'s kernel"
     print(
-        f"{len(n)} frames, the same images: this round median {np.median(n):.2f} ms "
-        f"(p90 {np.percentile(n, 90):.2f}), round 6's route {np.median(o):.2f} ms "
-        f"(p90 {np.percentile(o, 90):.2f}); ratio of medians {np.median(n) / np.median(o):.3f}"
+        f"{len(n)} frames, the same images: this checkout median {np.median(n):.2f} ms "
+        f"(p90 {np.percentile(n, 90):.2f}), {other} {np.median(o):.2f} ms "
+        f"(p90 {np.percentile(o, 90):.2f}); ratio of medians {np.median(n) / np.median(o):.3f}, "
+        f"median of per-frame ratios {np.median(n / o):.3f}"
     )
 
 

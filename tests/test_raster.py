@@ -295,3 +295,32 @@ def test_noisy_frames_rendered_by_threads_are_the_serial_frames(robot, monkeypat
         np.testing.assert_array_equal(shared.depth, serial.depth)
         np.testing.assert_array_equal(shared.color, serial.color)
         np.testing.assert_array_equal(shared.labels, serial.labels)
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(
+    st.lists(
+        st.one_of(st.floats(1e-6, 50.0), st.just(np.inf), st.just(np.nan), st.floats(-1.0, 0.0)),
+        min_size=1,
+        max_size=40,
+    ),
+    st.integers(0, 5),
+    st.integers(1, 9),
+)
+def test_the_first_span_of_a_row_is_z_tested_as_any_other(ts, start, label):
+    # `_zfirst` writes a fresh row (every z inf) with selects instead of `_ztest`'s
+    # conditional writes: the same z and winners, and the same shading where a winner is set
+    W = start + len(ts) + 3
+    trow = np.full(W, 7.0)
+    trow[start : start + len(ts)] = ts
+    lrow = np.linspace(0.0, 1.0, W)
+    c0, c1 = start, start + len(ts)
+    rows = []
+    for fn in (raster._ztest, raster._zfirst):
+        zrow, lam, win = np.full(W, np.inf), np.full(W, -1.0), np.zeros(W, dtype=np.int32)
+        fn(label, c0, c1, trow, lrow, zrow, lam, win)
+        rows.append((zrow, lam, win))
+    (z0, lam0, w0), (z1, lam1, w1) = rows
+    assert z0.tobytes() == z1.tobytes()
+    np.testing.assert_array_equal(w0, w1)
+    np.testing.assert_array_equal(lam0[w0 != 0], lam1[w1 != 0])

@@ -262,6 +262,7 @@ def _cast_rows(prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf,
         win[:] = 0
         dy = ys[row]
         row_len = inv_len[row]
+        fresh = True  # nothing drawn in this row yet: the z-buffer row is all inf
         for i in range(n):
             c0, c1 = spans[i, row, 0], spans[i, row, 1]
             if c1 <= c0:
@@ -279,7 +280,11 @@ def _cast_rows(prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf,
                         trow[col], lrow[col] = _box(prim, xs[col], dy)
             else:
                 _row_disc(prim, xs, dy, row_len, c0, c1, trow, lrow)
-            _ztest(i + 1, c0, c1, trow, lrow, zrow, lam, win)
+            if fresh:
+                _zfirst(i + 1, c0, c1, trow, lrow, zrow, lam, win)
+                fresh = False
+            else:
+                _ztest(i + 1, c0, c1, trow, lrow, zrow, lam, win)
         for col in range(W):
             k = win[col]
             labrow[col] = names[k]
@@ -348,6 +353,19 @@ def _ztest(k, c0, c1, trow, lrow, zrow, lam, win):
             zrow[col] = t
             lam[col] = lrow[col]
             win[col] = k
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _zfirst(k, c0, c1, trow, lrow, zrow, lam, win):
+    # `_ztest` for the first span of a row, where every z so far is inf: t < inf decides
+    # alone, so the writes become selects over the whole span (vectorised; the same values:
+    # a pixel that misses keeps inf and win 0, and lam is read only where win is set)
+    for col in range(np.uint64(c0), np.uint64(c1)):
+        t = trow[col]
+        hit = t < np.inf
+        zrow[col] = t if hit else np.inf
+        lam[col] = lrow[col]
+        win[col] = k if hit else 0
 
 
 @numba.njit(cache=True, error_model="numpy")
