@@ -1,5 +1,6 @@
 """The picking run: error model, approach geometry, perception, and whole runs."""
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -108,6 +109,31 @@ def test_target_the_camera_cannot_see_is_a_status_not_an_exception(demo):
     hidden = demo.with_target((-0.3, -0.3, 0.3))  # behind the arm
     out = pick(hidden, method="vs-irrt", seed=1)
     assert not out.success and out.failure == "fruit_lost_from_view"
+
+
+def test_a_pick_that_never_planned_still_writes_every_result_field(demo):
+    # interfaces.md: `pick` is the plan's result document plus the `pick` block, also when
+    # the fruit is not seen from the start and no plan starts
+    hidden = demo.with_target((-0.3, -0.3, 0.3))
+    doc = pick(hidden, method="vs-irrt", seed=1, gamma=0.6).to_json()
+    planned = pick(demo, method="vs-irrt", seed=1, gamma=0.6).to_json()
+    assert set(doc) == set(planned)
+    assert set(planned["stats"]) >= set(doc["stats"])
+    assert doc["status"] == "goal_unreachable" and doc["pick"]["failure"] == "fruit_lost_from_view"
+    assert doc["planner"] == "irrt" and doc["seed"] == 1 and doc["params"] == {"gamma": 0.6}
+    assert doc["start"] == list(demo.robot.start) and doc["goal"] == doc["path"] == []
+    json.dumps(doc)  # plain JSON values
+
+
+def test_pick_plans_at_the_resolution_it_is_given(demo):
+    out = pick(demo, method="vs-irrt", seed=1, resolution=0.04)
+    assert out.plan is not None and out.plan.world.resolution == 0.04
+
+
+@pytest.mark.parametrize("param", ["resolution=5", "voxel=0"])
+def test_cli_pick_refuses_a_pipeline_option_out_of_range(param, capsys):
+    assert main(["pick", str(DEMO), "--param", param]) == 2
+    assert param.split("=")[0] in capsys.readouterr().err
 
 
 def test_cli_pick_bad_gain_exits_2(capsys):

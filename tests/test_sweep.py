@@ -249,3 +249,32 @@ def test_scene_refs_name_random_scenes_by_seed():
 
     assert [r.name for r in random_scenes(3, first=5)] == ["random-5", "random-6", "random-7"]
     assert SceneRef("x", random_seed=5).random_seed == 5
+
+
+def test_a_checker_is_a_setting_like_any_other_option():
+    from workbench.sweep.grid import validate_setting
+
+    validate_setting("irrt", {"checker": "coal", "resolution": 0.05, "voxel": 0.02})
+
+
+@pytest.mark.parametrize(
+    "params, named",
+    [
+        ({"checker": "bogus"}, "checker"),
+        ({"resolution": 5.0}, "resolution"),
+        ({"voxel": 0}, "voxel"),
+    ],
+)
+def test_a_bad_pipeline_option_is_refused_naming_it(params, named):
+    from workbench.sweep.grid import validate_setting
+
+    with pytest.raises(ValueError, match=named):
+        validate_setting("irrt", params)
+
+
+def test_a_sweep_over_arm_scenes_with_a_bad_checker_exits_2(tmp_path, capsys):
+    argv = ["sweep", "--random", "1", "--seeds", "1", "--workers", "1", "--grid", "gamma=0.5,0.6"]
+    argv += ["--param", "checker=bogus", "--out", str(tmp_path / "out")]
+    assert main(argv) == 2
+    assert "checker" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()

@@ -348,6 +348,12 @@ def plan(
     return result
 
 
+def echo_params(params: Mapping[str, Any]) -> dict[str, Any]:
+    """The options a result repeats (`params`): JSON values as given, anything else as text."""
+    plain = bool | int | float | str
+    return {k: (v if isinstance(v, plain) else str(v)) for k, v in params.items()}
+
+
 def true_world_stats(scene: Scene, result: PlanResult) -> dict[str, Any]:
     """`true_world_valid` / `true_world_contact` of a plan made in the perceived world: its
     smoothed path (what the arm executes) checked against the true scene (workbench.true_world).
@@ -395,10 +401,7 @@ def solve(
     979), every problem still solved; on 60 dense ones 84 k -> 7.6 k (README "Decisions").
     """
     checker, start = problem.world, problem.start
-    echo = {
-        k: (v if isinstance(v, bool | int | float | str) else str(v))
-        for k, v in (params or {}).items()
-    }
+    echo = echo_params(params or {})
     failed = dict(planner=planner, seed=seed, params=echo, problem=problem)
     if not problem.endpoint.success:
         return _failed(problem.endpoint.status.value, endpoint=problem.endpoint, **failed)

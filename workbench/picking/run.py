@@ -22,7 +22,16 @@ from typing import Any
 import numpy as np
 
 from workbench import planners
-from workbench.api import PlanResult, Problem, make_robot, solve, split_params
+from workbench.api import (
+    RESULT_FORMAT,
+    PlanResult,
+    Problem,
+    check_pipeline_params,
+    echo_params,
+    make_robot,
+    solve,
+    split_params,
+)
 from workbench.endpoint import (
     Endpoint,
     EndpointOptions,
@@ -147,13 +156,18 @@ class PickResult:
     replans: int = 0
     perception: Perception | None = field(default=None, repr=False)
     errors: ErrorSample | None = field(default=None, repr=False)
+    # what the result document says about a plan that never started (plan None)
+    planner: str | None = None
+    start: np.ndarray | None = field(default=None, repr=False)
+    params: dict[str, Any] = field(default_factory=dict)
+    world: str | None = None
 
     @property
     def status(self) -> str:
         return "success" if self.success else str(self.failure)
 
     def to_json(self) -> dict[str, Any]:
-        doc = self.plan.to_json() if self.plan is not None else {"format": "vsirrt-result/1"}
+        doc = self.plan.to_json() if self.plan is not None else self._unplanned_json()
         doc["method"] = self.method
         doc["pick"] = {
             "success": self.success,
@@ -173,6 +187,40 @@ class PickResult:
 
     def to_json_text(self) -> str:
         return json.dumps(self.to_json(), indent=1) + "\n"
+
+    def _unplanned_json(self) -> dict[str, Any]:
+        """The result document's plan fields when no plan started (the fruit not seen from
+        the start): interfaces.md's fields all there, no goal, no path, nothing counted.
+        [decision] status `goal_unreachable`: without the fruit there is no X_end to reach;
+        `pick.failure` says why."""
+        none: list[list[float]] = []
+        return {
+            "format": RESULT_FORMAT,
+            "status": "goal_unreachable",
+            "planner": self.planner,
+            "seed": self.seed,
+            "world": self.world,
+            "params": self.params,
+            "start": none if self.start is None else np.asarray(self.start, float).tolist(),
+            "goal": none,
+            "path": none,
+            "shortcut_path": none,
+            "smoothed_path": none,
+            "stats": {
+                "planning_time_s": 0.0,
+                "smoothing_time_s": 0.0,
+                "iterations": 0,
+                "samples": 0,
+                "tree_nodes": 0,
+                "collision_checks": 0,
+                "collided_samples": 0,
+                "density_rejected": 0,
+                "raw_path_cost_rad": None,
+                "path_cost_rad": None,
+                "smoothing_fell_back": False,
+            },
+            "endpoint": None,
+        }
 
 
 def pick(
@@ -245,9 +293,12 @@ class _Picking:
     def __init__(
         self, scene: Scene, method: str, seed: int, opt: PickOptions, params: dict[str, Any]
     ) -> None:
+        planner_kw, endpoint_kw, smoothing_kw, timing_kw, pipeline_kw = split_params(params)
+        check_pipeline_params(pipeline_kw)
+        # `--param resolution=` / `voxel=` as `workbench plan` takes them: the pick's options
+        opt = replace(opt, **{k: v for k, v in pipeline_kw.items() if k in ("resolution", "voxel")})
         self.scene, self.opt, self.params, self.seed = scene, opt, params, seed
         self.planner = "irrt" if method == "vs-irrt" else method
-        planner_kw, endpoint_kw, smoothing_kw, timing_kw, pipeline_kw = split_params(params)
         self.world_type = checker_class(pipeline_kw.get("checker", DEFAULT_CHECKER))
         self.planner_options = planners.make_options(self.planner, **planner_kw)
         self.endpoint_options = EndpointOptions(**endpoint_kw)
@@ -269,6 +320,10 @@ class _Picking:
             judge=self.judge,
             true_center=np.asarray(scene.target.center, dtype=float),
             tolerance=opt.success_tol_m,
+            planner=self.planner,
+            start=self.q0,
+            params=echo_params(params),
+            world=opt.world,
         )
 
     def perceive(self) -> bool:
@@ -857,6 +912,10 @@ class _Trial:
     perception: Perception | None = None
     errors: ErrorSample | None = None
     replans: int = 0
+    planner: str | None = None
+    start: np.ndarray | None = None
+    params: dict[str, Any] = field(default_factory=dict)
+    world: str | None = None
 
     def executes_freely(self, qs: np.ndarray) -> bool:
         """Every segment of the commanded joint path, with the true joint angles, is free in
@@ -888,6 +947,10 @@ class _Trial:
             plan=self.plan,
             perception=kw.pop("perception", self.perception),
             errors=kw.pop("errors", self.errors),
+            planner=self.planner,
+            start=self.start,
+            params=self.params,
+            world=self.world,
             **kw,
         )
 

@@ -108,9 +108,11 @@ def validate_setting(planner: str, params: Mapping[str, Any], *, points: bool = 
     """Build the setting's options once (ValueError naming the field): nothing runs with
     options the API would refuse. points: the sweep's scenes are point scenes (only planner,
     smoothing and `resolution` options apply there)."""
+    from workbench.api import check_pipeline_params
     from workbench.endpoint import EndpointOptions
     from workbench.planners import make_options
     from workbench.smoothing import SmoothingOptions, TimingOptions
+    from workbench.world import checker_class
 
     planner_kw, endpoint_kw, smoothing_kw, timing_kw, pipeline_kw = split_params(params)
     if points:
@@ -121,9 +123,9 @@ def validate_setting(planner: str, params: Mapping[str, Any], *, points: bool = 
     EndpointOptions(**endpoint_kw)
     SmoothingOptions(**smoothing_kw)
     TimingOptions(**timing_kw)
-    for key, value in pipeline_kw.items():
-        if not value > 0:
-            raise ValueError(f"option {key}={value!r}: must be > 0")
+    check_pipeline_params(pipeline_kw)  # resolution and voxel in range
+    if "checker" in pipeline_kw:
+        checker_class(pipeline_kw["checker"])  # a checker by name
 
 
 def parse_fixed(planner: str, pairs: Sequence[str]) -> dict[str, Any]:
