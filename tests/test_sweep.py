@@ -278,3 +278,11 @@ def test_a_sweep_over_arm_scenes_with_a_bad_checker_exits_2(tmp_path, capsys):
     assert main(argv) == 2
     assert "checker" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+def test_a_point_scene_resolution_is_in_the_scenes_units():
+    from workbench.sweep.grid import validate_setting
+
+    validate_setting("irrt", {"resolution": 2.0}, points=True)  # 2 mm: beyond the arm's 1 rad
+    with pytest.raises(ValueError, match="resolution"):
+        validate_setting("irrt", {"resolution": 0.0}, points=True)

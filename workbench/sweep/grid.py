@@ -123,7 +123,12 @@ def validate_setting(planner: str, params: Mapping[str, Any], *, points: bool = 
     EndpointOptions(**endpoint_kw)
     SmoothingOptions(**smoothing_kw)
     TimingOptions(**timing_kw)
-    check_pipeline_params(pipeline_kw)  # resolution and voxel in range
+    if points:  # `resolution` alone, in the scene's units
+        for key, value in pipeline_kw.items():
+            if not (isinstance(value, int | float) and value > 0):
+                raise ValueError(f"option {key}={value!r}: must be > 0")
+        return
+    check_pipeline_params(pipeline_kw)  # resolution (rad) and voxel (m) in their ranges
     if "checker" in pipeline_kw:
         checker_class(pipeline_kw["checker"])  # a checker by name
 
