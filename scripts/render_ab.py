@@ -8,8 +8,8 @@ speed drifts within minutes the ratio is the measurement.
 Without `--against`: `RGBDCamera.render` against round 6's route (the numpy packer
 `_pack_reference`, the noise drawn in the serial depth loop). With it: this checkout's
 `workbench/kernel/raster.py` against the other checkout's, both loaded from their files as
-separate modules (a module loaded that way renders slower than the imported package here, so
-both sides are loaded alike; the same file on both sides measures 1.00x).
+separate modules, so that both sides are loaded alike (the same file on both sides measures
+1.00x).
 """
 
 from __future__ import annotations
@@ -58,36 +58,15 @@ class KernelCamera(RGBDCamera):
         super().__init__(intrinsics)
         self.kernel = kernel
 
-    def render(self, scene, oMc, rng=None, roi=None):
-        cam, opt, k = self.camera, self.options, self.kernel
-        oMc = np.asarray(oMc, dtype=np.float64)
-        prims, crops = self._pack(scene, oMc, roi)
-        if self._inv_len is None:
-            self._inv_len = k.inverse_ray_lengths(self._xs, self._ys)
-        out = k.cast(
-            prims, crops, self._xs, self._ys, (cam.fx, cam.fy, cam.cx, cam.cy), opt.ambient,
-            opt.background_bgr, inv_len=self._inv_len, depth_range=(cam.d_min, cam.d_max),
-        )  # fmt: skip
-        depth = k.depth_image(
-            out.zbuf, cam.d_min, cam.d_max, opt.depth_noise_k, rng, n_valid=out.n_valid,
-            row_valid=out.row_valid,
-        )  # fmt: skip
-        return Frame(color=out.color, depth=depth, labels=out.labels, oMc=oMc)
+    def _kernel(self):
+        return self.kernel
 
 
-def cameras(intrinsics, against: Path | None) -> tuple[RGBDCamera, RGBDCamera]:
-    """(this, other): the two renderers compared."""
-    if against is None:
-        return RGBDCamera(intrinsics), Round6Camera(intrinsics)
+def kernels(against: Path) -> tuple[object, object]:
+    """(this checkout's raster module, the other checkout's), each loaded from its file."""
     here = Path(__file__).resolve().parents[1] / "workbench" / "kernel" / "raster.py"
-    ours = KERNELS.setdefault("this", raster_from(here, "raster_this"))
-    other = KERNELS.setdefault(
-        "other", raster_from(against / "workbench" / "kernel" / "raster.py", "raster_other")
-    )
-    return KernelCamera(intrinsics, ours), KernelCamera(intrinsics, other)
-
-
-KERNELS: dict[str, object] = {}
+    other = against / "workbench" / "kernel" / "raster.py"
+    return raster_from(here, "raster_this"), raster_from(other, "raster_other")
 
 
 def main() -> None:
@@ -96,10 +75,14 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0, help="first scene seed")
     parser.add_argument("--against", type=Path, help="another checkout, its raster kernel")
     args = parser.parse_args()
+    modules = None if args.against is None else kernels(args.against)
     new_t, old_t = [], []
     for seed in range(args.seed, args.seed + args.scenes):
         scene, poses = servo_poses(seed)
-        new, old = cameras(scene.intrinsics, args.against)
+        if modules is None:
+            new, old = RGBDCamera(scene.intrinsics), Round6Camera(scene.intrinsics)
+        else:
+            new, old = (KernelCamera(scene.intrinsics, m) for m in modules)
         new.render(scene, poses[0] if poses else np.eye(4), np.random.default_rng(0))
         old.render(scene, poses[0] if poses else np.eye(4), np.random.default_rng(0))
         for k, oMc in enumerate(poses):

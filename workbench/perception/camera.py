@@ -369,8 +369,7 @@ class RGBDCamera:
         `render_reference`, each primitive cast over its crop, capsules over the crop of the
         part of them that can be seen (`capsule_crop`) instead of the whole image when they
         reach behind the camera."""
-        from workbench.kernel import raster
-
+        raster = self._kernel()
         cam, opt = self.camera, self.options
         oMc = np.asarray(oMc, dtype=np.float64)
         prims, crops = self._pack(scene, oMc, roi)
@@ -399,6 +398,13 @@ class RGBDCamera:
         )
         color, labels = out.color, out.labels
         return Frame(color=color, depth=depth, labels=labels, oMc=oMc)
+
+    def _kernel(self):
+        """The compiled renderer's module (workbench.kernel.raster; a benchmark may render
+        with another checkout's, scripts/render_ab.py)."""
+        from workbench.kernel import raster
+
+        return raster
 
     def _pack(self, scene: Scene, oMc: np.ndarray, roi) -> tuple[np.ndarray, np.ndarray]:
         """The scene's primitives as raster rows (n, PRIM_COLUMNS) and their crops (n, 4), in
