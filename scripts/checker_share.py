@@ -36,7 +36,8 @@ THEIRS = ("BITstar", "RRTConnect")
 
 def ours(case, row: str) -> tuple[float, float, float, float] | None:
     """(total s, in-checker s, smoothing s, its in-checker s) of our planner `row`: the
-    benchmark's timed plan and smoothing."""
+    benchmark's timed plan and smoothing. Not `api.solve` (the benchmark's call): after the
+    timed part it re-checks the path through the same checker, which the proxy would count."""
     name, params = VARIANTS.get(row, (row, {}))
     problem = case.problem
     problem.world.reset_counters()
