@@ -7,9 +7,9 @@ speed drifts within minutes the ratio is the measurement.
 
 Without `--against`: `RGBDCamera.render` against round 6's route (the numpy packer
 `_pack_reference`, the noise drawn in the serial depth loop). With it: this checkout's
-`workbench/kernel/raster.py` against the other checkout's, both loaded from their files as
-separate modules, so that both sides are loaded alike (the same file on both sides measures
-1.00x).
+`workbench/kernel/raster.py` and `normal.py` against the other checkout's, both loaded from
+their files as separate modules, so that both sides are loaded alike (the same files on both
+sides measure 1.00x).
 """
 
 from __future__ import annotations
@@ -43,12 +43,21 @@ class Round6Camera(RGBDCamera):
         return Frame(color=out.color, depth=depth, labels=out.labels, oMc=oMc)
 
 
-def raster_from(path: Path, name: str):
-    """The raster kernel module of the file `path`, loaded under `name`."""
+def module_from(path: Path, name: str):
+    """The module of the file `path`, loaded under `name`."""
     spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
+
+
+def raster_from(kernel_dir: Path, tag: str):
+    """The raster kernel module of the checkout's `kernel_dir`, drawing its depth noise with
+    that checkout's normal module (both loaded from their files, under names ending in
+    `tag`): `depth_image` reaches the normals through its module's `normal`."""
+    raster_module = module_from(kernel_dir / "raster.py", f"raster_{tag}")
+    raster_module.normal = module_from(kernel_dir / "normal.py", f"normal_{tag}")
+    return raster_module
 
 
 class KernelCamera(RGBDCamera):
@@ -64,16 +73,17 @@ class KernelCamera(RGBDCamera):
 
 def kernels(against: Path) -> tuple[object, object]:
     """(this checkout's raster module, the other checkout's), each loaded from its file."""
-    here = Path(__file__).resolve().parents[1] / "workbench" / "kernel" / "raster.py"
-    other = against / "workbench" / "kernel" / "raster.py"
-    return raster_from(here, "raster_this"), raster_from(other, "raster_other")
+    here = Path(__file__).resolve().parents[1] / "workbench" / "kernel"
+    return raster_from(here, "this"), raster_from(against / "workbench" / "kernel", "other")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenes", type=int, default=10)
     parser.add_argument("--seed", type=int, default=0, help="first scene seed")
-    parser.add_argument("--against", type=Path, help="another checkout, its raster kernel")
+    parser.add_argument(
+        "--against", type=Path, help="another checkout, its raster and normal kernels"
+    )
     args = parser.parse_args()
     modules = None if args.against is None else kernels(args.against)
     new_t, old_t = [], []

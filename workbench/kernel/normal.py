@@ -140,9 +140,10 @@ def _counted_normal(st):
         used += 1
         idx = r & np.uint32(0xFF)
         rabs = (r >> np.uint32(9)) & np.uint32(0x007FFFFF)
-        x = np.float32(rabs) * wi_float[idx]
-        if (r >> np.uint32(8)) & np.uint32(1):
-            x = -x
+        # the sign bit as a factor +-1 (exact: the same bits as negating): as a branch it is
+        # a coin toss the CPU mispredicts every other draw (the draw took twice as long)
+        sign = np.float32(1.0) - np.float32(2.0) * np.float32((r >> np.uint32(8)) & np.uint32(1))
+        x = (np.float32(rabs) * wi_float[idx]) * sign
         if rabs < ki_float[idx]:
             return x, st, used
         x, st, extra = _unlikely(st, idx, rabs, x)
