@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import sys
 import time
 from pathlib import Path
 
@@ -44,9 +45,11 @@ class Round6Camera(RGBDCamera):
 
 
 def module_from(path: Path, name: str):
-    """The module of the file `path`, loaded under `name`."""
+    """The module of the file `path`, loaded under `name` (registered, so that numba can
+    rebuild the environment of a function it loads from its cache)."""
     spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
     spec.loader.exec_module(module)
     return module
 

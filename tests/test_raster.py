@@ -124,6 +124,55 @@ def test_every_primitive_kind_in_one_frame_matches_the_reference():
     assert_same_frame(new, ref)
 
 
+def box_spans(scene: Scene, camera: RGBDCamera) -> np.ndarray:
+    """(H, 2) the column spans the compiled renderer casts the scene's one box over."""
+    prims, crops = camera._pack(scene, np.eye(4), None)
+    box = prims[:, raster.KIND] == raster.BOX
+    cam = camera.camera
+    return raster._spans(prims[box], crops[box], cam.fx, cam.fy, cam.cx, cam.cy, cam.height)[0]
+
+
+def test_a_box_is_cast_on_each_row_over_the_columns_of_its_section():
+    # a cube 0.2 m wide centred 1 m ahead: the centre row's plane cuts it in the square
+    # |x| <= 0.1, 0.9 <= z <= 1.1, whose rays run over |x / z| <= 0.1 / 0.9, columns
+    # 320 -+ 609 / 9 = 252.33 .. 387.67; with a pixel of margin [251, 390). The rows above
+    # the cube's image (its top front edge y = -0.1 at z = 0.9: row 240 - 67.67) cast none.
+    scene = scene_of(boxes=(Box(center=(0.0, 0.0, 1.0), size=(0.2, 0.2, 0.2)),))
+    spans = box_spans(scene, RGBDCamera())
+    assert tuple(spans[240]) == (251, 390)
+    assert spans[100, 1] <= spans[100, 0]
+
+
+def test_a_box_reaching_behind_the_camera_is_cast_only_near_its_image():
+    # a table 0.3 m below a camera rolled 60 degrees, reaching 0.6 m behind it: on every row
+    # its section runs behind the camera, yet each row is cast only up to a few pixels
+    # beyond the columns it hits
+    table = Box(center=(0.0, 0.3, 0.0), size=(1.2, 0.02, 1.2), rpy=(0.0, 0.0, np.pi / 3))
+    scene = scene_of(boxes=(table,), target=Sphere(center=(0.0, 0.0, 5.0), radius=0.01))
+    camera = RGBDCamera()
+    spans = box_spans(scene, camera)
+    frame = camera.render(scene, np.eye(4))
+    hits = frame.labels > 0
+    assert hits.sum() > 10_000
+    width = np.clip(spans[:, 1] - spans[:, 0], 0, None)
+    assert np.all(width <= hits.sum(axis=1) + 4)
+    assert_same_frame(frame, camera.render_reference(scene, np.eye(4)))
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    centre=st.tuples(st.floats(-0.8, 0.8), st.floats(-0.8, 0.8), st.floats(-0.8, 1.5)),
+    size=st.tuples(st.floats(0.01, 1.5), st.floats(0.01, 1.5), st.floats(0.01, 1.5)),
+    rpy=st.tuples(st.floats(-np.pi, np.pi), st.floats(-np.pi, np.pi), st.floats(-np.pi, np.pi)),
+)
+def test_random_boxes_about_the_camera_match_the_reference(centre, size, rpy):
+    # boxes in front of, around and behind the camera, its centre inside some: the per-row
+    # spans drop no pixel the reference's slab test hits over the whole crop
+    scene = scene_of(boxes=(Box(center=centre, size=size, rpy=rpy),))
+    camera = RGBDCamera()
+    assert_same_frame(camera.render(scene, np.eye(4)), camera.render_reference(scene, np.eye(4)))
+
+
 coord = st.floats(-0.6, 0.6, allow_nan=False)
 
 

@@ -476,7 +476,8 @@ def _spans(prims, crops, fx, fy, cx, cy, height):
     its image on each row (`_sphere_row`). A capsule whose visible axis a-b (columns
     P+14..P+19, flag P+20) lies in front: the per-row union of the spans of spheres of radius
     r + L/2 round pieces of the axis no longer than L = r, which cover it (a thin oblique
-    branch fills a small share of its bounding rectangle). Anything else: its crop."""
+    branch fills a small share of its bounding rectangle). A box: on each row, the columns of
+    its section by that row's plane of rays (`_box_row`). Anything else: its crop."""
     n = prims.shape[0]
     spans = np.zeros((n, height, 2), dtype=np.int64)
     for i in range(n):
@@ -492,6 +493,12 @@ def _spans(prims, crops, fx, fy, cx, cy, height):
                     w0, w1 = _sphere_row(C0, C1, C2, R, (row - cy) / fy, fx, cx, c0, c1)
                     spans[i, row, 0], spans[i, row, 1] = w0, w1
                 done = True
+        elif kind == BOX:
+            corners = _box_corners(prim)
+            for row in range(r0, r1):
+                w0, w1 = _box_row(corners, (row - cy) / fy, fx, cx, c0, c1)
+                spans[i, row, 0], spans[i, row, 1] = w0, w1
+            done = True
         elif kind == CAPSULE and prim[P + 20] > 0.0:
             r = prim[P + 12]
             a0, a1, a2 = prim[P + 14], prim[P + 15], prim[P + 16]
@@ -523,6 +530,80 @@ def _spans(prims, crops, fx, fy, cx, cy, height):
                 spans[i, row, 0] = c0
                 spans[i, row, 1] = c1
     return spans
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _box_corners(prim):
+    """(8, 3) camera-frame corners of a packed box, a little larger than the box the slab test
+    sees: in the box frame a corner less the camera centre is (L or U) per axis, the slab
+    bounds, moved out by 1e-5 of their size and a micrometre, far more than the float32
+    test's rounding, so no ray the test accepts misses the spans' box."""
+    corners = np.empty((8, 3))
+    for m in range(8):
+        v0 = v1 = v2 = 0.0
+        for k in range(3):
+            lo, hi = prim[P + 12 + k], prim[P + 15 + k]
+            grow = 1e-5 * (abs(lo) + abs(hi)) + 1e-6
+            v = hi + grow if (m >> k) & 1 else lo - grow
+            if k == 0:
+                v0 = v
+            elif k == 1:
+                v1 = v
+            else:
+                v2 = v
+        for j in range(3):  # the box-to-camera rotation's row j (P+3.., row-major)
+            corners[m, j] = (
+                prim[P + 3 + 3 * j] * v0 + prim[P + 4 + 3 * j] * v1 + prim[P + 5 + 3 * j] * v2
+            )
+    return corners
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _box_row(corners, dy, fx, cx, q0, q1):
+    """Columns [c0, c1) of the image row at dy that can see the box of `corners` (8, 3; corner
+    m has bit k set at the upper bound of axis k), within [q0, q1), a pixel of margin each side.
+
+    The row's rays (dx, dy, 1) span the plane y = dy z, and a ray hits at z = t > _EPS. The box
+    meets the plane in a convex polygon whose corners are where the box's 12 edges cross it;
+    the hits' dx = x / z run between the extremes of x / z over that polygon cut to z >= _EPS,
+    whose corners are the polygon's own in front and the two ends of its chord at z = _EPS. The
+    chord's ends lie on the polygon's sides, and every segment joining two of its corners lies
+    inside it, so they are the extreme crossings of z = _EPS by those segments."""
+    f = np.empty(8)
+    for m in range(8):
+        f[m] = corners[m, 1] - dy * corners[m, 2]
+    xs = np.empty(20)  # the polygon's corners (x, z)
+    zs = np.empty(20)
+    n = 0
+    for a in range(8):
+        for k in range(4):  # k < 3: the edge to the corner with bit k also set; 3: a itself
+            if k == 3:
+                if f[a] != 0.0:
+                    continue
+                b, s = a, 0.0
+            else:
+                b = a | (1 << k)
+                if b == a or (f[a] < 0.0) == (f[b] < 0.0) or f[a] == 0.0 or f[b] == 0.0:
+                    continue  # no edge, or no strict crossing (a corner on the plane: k == 3)
+                s = f[a] / (f[a] - f[b])
+            xs[n] = corners[a, 0] + s * (corners[b, 0] - corners[a, 0])
+            zs[n] = corners[a, 2] + s * (corners[b, 2] - corners[a, 2])
+            n += 1
+    lo, hi = np.inf, -np.inf
+    for i in range(n):
+        if zs[i] >= _EPS:
+            u = xs[i] / zs[i]
+            lo, hi = min(lo, u), max(hi, u)
+            continue
+        for j in range(n):  # the chord at z = _EPS, from the corners behind it to those before
+            if zs[j] > _EPS:
+                x = xs[i] + (_EPS - zs[i]) / (zs[j] - zs[i]) * (xs[j] - xs[i])
+                lo, hi = min(lo, x / _EPS), max(hi, x / _EPS)
+    if not lo <= hi:
+        return q0, q0
+    c0 = min(max(np.floor(cx + fx * lo) - 1.0, float(q0)), float(q1))
+    c1 = min(max(np.ceil(cx + fx * hi) + 2.0, float(q0)), float(q1))
+    return int(c0), int(c1)
 
 
 def inverse_ray_lengths(xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
