@@ -7,9 +7,9 @@ speed drifts within minutes the ratio is the measurement.
 
 Without `--against`: `RGBDCamera.render` against round 6's route (the numpy packer
 `_pack_reference`, the noise drawn in the serial depth loop). With it: this checkout's
-`workbench/kernel/raster.py` and `normal.py` against the other checkout's, both loaded from
-their files as separate modules, so that both sides are loaded alike (the same files on both
-sides measure 1.00x).
+`workbench/perception/camera.py` with its `kernel/raster.py` and `normal.py` against the other
+checkout's, all loaded from their files as separate modules, so that both sides are loaded
+alike (the same files on both sides measure 1.00x).
 """
 
 from __future__ import annotations
@@ -63,21 +63,22 @@ def raster_from(kernel_dir: Path, tag: str):
     return raster_module
 
 
-class KernelCamera(RGBDCamera):
-    """`RGBDCamera.render` with the cast and the depth image of a given raster module."""
+def camera_from(root: Path, tag: str):
+    """The camera class of the checkout at `root`: its perception/camera.py's `RGBDCamera`,
+    rendering with its own raster and normal kernels (all loaded from its files)."""
+    kernel = raster_from(root / "workbench" / "kernel", tag)
+    camera_module = module_from(root / "workbench" / "perception" / "camera.py", f"camera_{tag}")
 
-    def __init__(self, intrinsics, kernel) -> None:
-        super().__init__(intrinsics)
-        self.kernel = kernel
+    class KernelCamera(camera_module.RGBDCamera):
+        def _kernel(self):
+            return kernel
 
-    def _kernel(self):
-        return self.kernel
+    return KernelCamera
 
 
-def kernels(against: Path) -> tuple[object, object]:
-    """(this checkout's raster module, the other checkout's), each loaded from its file."""
-    here = Path(__file__).resolve().parents[1] / "workbench" / "kernel"
-    return raster_from(here, "this"), raster_from(against / "workbench" / "kernel", "other")
+def cameras(against: Path) -> tuple[type, type]:
+    """(this checkout's camera class, the other checkout's), each loaded from its files."""
+    return camera_from(Path(__file__).resolve().parents[1], "this"), camera_from(against, "other")
 
 
 def main() -> None:
@@ -88,14 +89,14 @@ def main() -> None:
         "--against", type=Path, help="another checkout, its raster and normal kernels"
     )
     args = parser.parse_args()
-    modules = None if args.against is None else kernels(args.against)
+    classes = None if args.against is None else cameras(args.against)
     new_t, old_t = [], []
     for seed in range(args.seed, args.seed + args.scenes):
         scene, poses = servo_poses(seed)
-        if modules is None:
+        if classes is None:
             new, old = RGBDCamera(scene.intrinsics), Round6Camera(scene.intrinsics)
         else:
-            new, old = (KernelCamera(scene.intrinsics, m) for m in modules)
+            new, old = (camera_class(scene.intrinsics) for camera_class in classes)
         new.render(scene, poses[0] if poses else np.eye(4), np.random.default_rng(0))
         old.render(scene, poses[0] if poses else np.eye(4), np.random.default_rng(0))
         for k, oMc in enumerate(poses):
