@@ -188,6 +188,41 @@ def test_random_capsules_near_the_camera_match_the_reference(p0, p1, radius):
     assert_same_frame(camera.render(scene, np.eye(4)), camera.render_reference(scene, np.eye(4)))
 
 
+def test_a_capsule_is_cast_on_each_row_only_where_rays_meet_its_cylinder():
+    # a vertical branch 1 m ahead, r = 0.02: a ray (dx, dy, 1) meets the cylinder round its
+    # axis when |dx| / sqrt(1 + dx^2) <= r, |dx| <= r / sqrt(1 - r^2) = 0.0200040, columns
+    # 320 -+ 12.18 = 307.82 .. 332.18; with a pixel of margin [306, 335). The spheres that
+    # cover the axis (r + L/2 = 0.03 wide) would reach 18 columns either side.
+    cap = Capsule(p0=(0.0, -0.1, 1.0), p1=(0.0, 0.1, 1.0), radius=0.02)
+    camera = RGBDCamera()
+    prims, crops = camera._pack(scene_of(branches=(cap,)), np.eye(4), None)
+    branch = prims[:, raster.KIND] == raster.CAPSULE
+    c = camera.camera
+    spans = raster._spans(prims[branch], crops[branch], c.fx, c.fy, c.cx, c.cy, c.height)[0]
+    assert tuple(spans[240]) == (306, 335)
+
+
+angle = st.floats(-np.pi, np.pi)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    centre=st.tuples(st.floats(-0.5, 0.5), st.floats(-0.4, 0.4), st.floats(-0.3, 1.5)),
+    yaw=angle,
+    pitch=angle,
+    length=st.floats(0.01, 2.0),
+    radius=st.floats(0.002, 0.1),
+)
+def test_capsules_at_any_angle_to_the_rows_match_the_reference(centre, yaw, pitch, length, radius):
+    # along the rows, across them, end on, through the camera plane: the cylinder's bound
+    # on each row drops no pixel the reference hits over the whole crop
+    axis = np.array([np.cos(pitch) * np.cos(yaw), np.sin(pitch), np.cos(pitch) * np.sin(yaw)])
+    p0, p1 = np.asarray(centre) - 0.5 * length * axis, np.asarray(centre) + 0.5 * length * axis
+    scene = scene_of(branches=(Capsule(p0=tuple(p0), p1=tuple(p1), radius=radius),))
+    camera = RGBDCamera()
+    assert_same_frame(camera.render(scene, np.eye(4)), camera.render_reference(scene, np.eye(4)))
+
+
 class _ReferenceCamera(RGBDCamera):
     """The servo's camera with round 1's numpy renderer."""
 

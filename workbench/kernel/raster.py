@@ -477,7 +477,9 @@ def _spans(prims, crops, fx, fy, cx, cy, height):
     P+14..P+19, flag P+20) lies in front: the per-row union of the spans of spheres of radius
     r + L/2 round pieces of the axis no longer than L = r, which cover it (a thin oblique
     branch fills a small share of its bounding rectangle). A box: on each row, the columns of
-    its section by that row's plane of rays (`_box_row`). Anything else: its crop."""
+    its section by that row's plane of rays (`_box_row`). Anything else: its crop. Every
+    capsule's spans are then cut to the rays that meet the infinite cylinder round its axis
+    (`_cylinder_row`): the pieces' spheres are up to half as wide again as the capsule."""
     n = prims.shape[0]
     spans = np.zeros((n, height, 2), dtype=np.int64)
     for i in range(n):
@@ -529,7 +531,45 @@ def _spans(prims, crops, fx, fy, cx, cy, height):
             for row in range(r0, r1):
                 spans[i, row, 0] = c0
                 spans[i, row, 1] = c1
+        if kind == CAPSULE:
+            for row in range(r0, r1):
+                w0, w1 = _cylinder_row(prim, (row - cy) / fy, fx, cx)
+                spans[i, row, 0] = max(spans[i, row, 0], w0)
+                spans[i, row, 1] = min(spans[i, row, 1], w1)
     return spans
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _cylinder_row(prim, dy, fx, cx):
+    """Columns [c0, c1) of the image row at dy whose ray lines meet the infinite cylinder
+    round a packed capsule's axis (radius r a part in 10^4 and 0.1 um larger, and a pixel of
+    margin each side), which holds the whole capsule, end spheres too: on a row the body's
+    discriminant h = b^2 - a c (`_row_capsule`) is a quadratic in dx, H2 dx^2 + H1 dx + H0,
+    and when H2 < 0 it is >= 0 only between its roots. Otherwise (a row plane along the
+    axis, or the camera inside the cylinder) no bound: (-2^62, 2^62)."""
+    p00, p01, p02 = prim[P], prim[P + 1], prim[P + 2]
+    ba0, ba1, ba2 = prim[P + 6], prim[P + 7], prim[P + 8]
+    baba, baoa = prim[P + 9], prim[P + 10]
+    r = prim[P + 12] * (1.0 + 1e-4) + 1e-7
+    c = baba * (p00 * p00 + p01 * p01 + p02 * p02) - baoa * baoa - r * r * baba
+    wide = (-(1 << 62), 1 << 62)
+    if not c > 0.0:
+        return wide
+    g = ba1 * dy + ba2  # ba . d = ba0 dx + g on this row; oa . d = -(p00 dx + q)
+    q = p01 * dy + p02
+    a2, a1, a0 = baba - ba0 * ba0, -2.0 * ba0 * g, baba * (dy * dy + 1.0) - g * g
+    b1, b0 = -baba * p00 - baoa * ba0, -baba * q - baoa * g
+    h2, h1, h0 = b1 * b1 - c * a2, 2.0 * b1 * b0 - c * a1, b0 * b0 - c * a0
+    if not h2 < 0.0:
+        return wide
+    disc = h1 * h1 - 4.0 * h2 * h0
+    if disc < 0.0:
+        return 0, 0
+    root = np.sqrt(disc)
+    lo, hi = (-h1 + root) / (2.0 * h2), (-h1 - root) / (2.0 * h2)  # h2 < 0: lo <= hi
+    c0 = np.floor(cx + fx * max(lo, -1e12)) - 1.0
+    c1 = np.ceil(cx + fx * min(hi, 1e12)) + 2.0
+    return int(max(c0, -1e15)), int(min(c1, 1e15))
 
 
 @numba.njit(cache=True, error_model="numpy")
