@@ -408,3 +408,30 @@ def test_the_first_span_of_a_row_is_z_tested_as_any_other(ts, start, label):
     assert z0.tobytes() == z1.tobytes()
     np.testing.assert_array_equal(w0, w1)
     np.testing.assert_array_equal(lam0[w0 != 0], lam1[w1 != 0])
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(
+    st.lists(
+        st.lists(
+            st.one_of(st.floats(0.05, 12.0), st.just(np.inf), st.just(np.nan), st.just(-np.inf)),
+            min_size=5,
+            max_size=5,
+        ),
+        min_size=1,
+        max_size=6,
+    ),
+    st.sampled_from([10.0, np.inf]),
+)
+def test_the_noisy_depth_pass_is_numpys_formula_on_its_valid_pixels(rows, d_max):
+    # the pass finds the runs of valid pixels (finite, within [0.1, d_max]) and gives the
+    # m-th of them, row-major, z + noise[m] (k z^2): numpy's masked formula, bit for bit
+    zbuf = np.array(rows, dtype=np.float64)
+    valid = np.isfinite(zbuf) & (zbuf >= 0.1) & (zbuf <= d_max)
+    noise = np.random.default_rng(len(rows)).standard_normal(int(valid.sum()), np.float32)
+    expected = np.zeros(zbuf.shape, dtype=np.float32)
+    zv = zbuf[valid]
+    expected[valid] = zv + noise * (0.01 * zv * zv)
+    depth = np.full(zbuf.shape, -1.0, dtype=np.float32)
+    raster._depth(zbuf, 0.1, d_max, noise, 0.01, depth)
+    assert depth.tobytes() == expected.tobytes()
