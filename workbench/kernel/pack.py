@@ -1,5 +1,6 @@
 """The renderer's per-frame packing of spheres, capsules and discs (numba): each primitive
-moved into the camera frame, its scalar constants and its pixel crop, as raster rows.
+moved into the camera frame, its scalar constants and its pixel crop, as raster rows; and the
+image extent of a box (`hull_extent`).
 
 The reference is `RGBDCamera._pack_reference` (numpy, per primitive): the rows are the same
 bit for bit (the same IEEE operations in the same order: numpy's product of a 3x3 matrix and a
@@ -210,3 +211,33 @@ def pack(cRo, cto, caps, spheres, discs, labels, colors, intr, size, planes, roi
         crops[out, :] = crop
         out += 1
     return out
+
+
+@numba.njit(cache=True)
+def hull_extent(pts, edges, z_near, fx, fy, cx, cy, out) -> bool:
+    """The image extent (u0, u1, v0, v1) into `out` of the convex polytope with camera-frame
+    vertices `pts` (n, 3) and `edges` (m, 2) clipped to the plane z = z_near: its vertices in
+    front and its edges' crossings of the plane, projected (`RGBDCamera._hull_crop`, the same
+    IEEE operations point by point). False if no vertex is in front."""
+    u0, u1, v0, v1 = np.inf, -np.inf, np.inf, -np.inf
+    seen = False
+    for i in range(pts.shape[0]):
+        x, y, z = pts[i, 0], pts[i, 1], pts[i, 2]
+        if z >= z_near:
+            u, v = fx * x / z + cx, fy * y / z + cy
+            u0, u1, v0, v1 = min(u0, u), max(u1, u), min(v0, v), max(v1, v)
+            seen = True
+    if not seen:
+        return False
+    for e in range(edges.shape[0]):
+        a, b = edges[e, 0], edges[e, 1]
+        za, zb = pts[a, 2], pts[b, 2]
+        if (za - z_near) * (zb - z_near) < 0.0:
+            s = (z_near - za) / (zb - za)
+            x = pts[a, 0] + s * (pts[b, 0] - pts[a, 0])
+            y = pts[a, 1] + s * (pts[b, 1] - pts[a, 1])
+            z = za + s * (zb - za)
+            u, v = fx * x / z + cx, fy * y / z + cy
+            u0, u1, v0, v1 = min(u0, u), max(u1, u), min(v0, v), max(v1, v)
+    out[0], out[1], out[2], out[3] = u0, u1, v0, v1
+    return True

@@ -40,9 +40,15 @@ LABEL_LEAF = 400
 
 _EPS = 1e-9
 _BOX_SIGNS = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
-_BOX_EDGES = [
-    (i, j) for i in range(8) for j in range(i + 1, 8) if np.sum(_BOX_SIGNS[i] != _BOX_SIGNS[j]) == 1
-]
+_BOX_EDGES = np.array(
+    [
+        (i, j)
+        for i in range(8)
+        for j in range(i + 1, 8)
+        if np.sum(_BOX_SIGNS[i] != _BOX_SIGNS[j]) == 1
+    ],
+    dtype=np.int64,
+)
 
 
 def render_serially() -> None:
@@ -217,23 +223,17 @@ class RGBDCamera:
     def _hull_crop(self, pts: np.ndarray, edges) -> tuple[int, int, int, int] | None:
         """Crop of a convex polytope with camera-frame vertices `pts` (n, 3) and `edges` (index
         pairs), clipped to the plane z = z_near: the projection of a convex set in front of the
-        camera is the convex hull of its vertices' projections."""
-        z_near = 1e-3
-        front = pts[:, 2] >= z_near
-        if not front.any():
-            return None
-        q = pts
-        if not front.all():  # add where the edges cross z_near (the same values edge by edge)
-            edges = np.asarray(edges)
-            a, b = pts[edges[:, 0]], pts[edges[:, 1]]
-            cross = (a[:, 2] - z_near) * (b[:, 2] - z_near) < 0.0
-            a, b = a[cross], b[cross]
-            s = (z_near - a[:, 2]) / (b[:, 2] - a[:, 2])
-            q = np.concatenate([pts[front], a + s[:, None] * (b - a)])
+        camera is the convex hull of its vertices' projections (workbench.kernel.pack's
+        `hull_extent`; tests/test_camera.py checks it against the clipping written out)."""
+        from workbench.kernel import pack as kp
+
         cam = self.camera
-        u = cam.fx * q[:, 0] / q[:, 2] + cam.cx
-        v = cam.fy * q[:, 1] / q[:, 2] + cam.cy
-        return self._clip((float(u.min()), float(u.max()), float(v.min()), float(v.max())))
+        extent = np.empty(4)
+        pts = np.ascontiguousarray(pts, dtype=np.float64)
+        edges = np.asarray(edges, dtype=np.int64)
+        if not kp.hull_extent(pts, edges, 1e-3, cam.fx, cam.fy, cam.cx, cam.cy, extent):
+            return None
+        return self._clip(tuple(float(e) for e in extent))
 
     @staticmethod
     def _union(a, b):
