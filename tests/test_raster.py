@@ -275,6 +275,24 @@ def test_frames_cast_by_several_threads_are_the_serial_frames(robot, threads):
         assert shared.n_valid == serial.n_valid
 
 
+@pytest.mark.parametrize("stride", [2, 3])
+def test_a_threads_rows_of_spans_are_those_of_the_whole_image(robot, stride):
+    # each thread of `_cast_threads` computes only its own rows' spans: on those rows they are
+    # the whole computation's, every other row is left empty
+    scene = random_scene(3)
+    camera = RGBDCamera(scene.intrinsics)
+    c = camera.camera
+    prims, crops = camera._pack(scene, poses_towards_the_fruit(scene, robot)[1], None)
+    whole = raster._spans(prims, crops, c.fx, c.fy, c.cx, c.cy, c.height)
+    assert {int(k) for k in prims[:, raster.KIND]} >= {raster.SPHERE, raster.CAPSULE, raster.BOX}
+    for first in range(stride):
+        part = raster._spans(prims, crops, c.fx, c.fy, c.cx, c.cy, c.height, first, stride)
+        np.testing.assert_array_equal(part[:, first::stride], whole[:, first::stride])
+        others = np.ones(c.height, dtype=bool)
+        others[first::stride] = False
+        assert not np.any(part[:, others])
+
+
 def test_a_frame_that_finds_the_thread_pool_busy_is_cast_by_its_own_thread(robot, monkeypatch):
     scene = random_scene(3)
     camera = RGBDCamera(scene.intrinsics)

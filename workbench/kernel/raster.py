@@ -316,11 +316,13 @@ def _shades(prims):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _cast(prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, color, labels, dz,
-          row_valid):  # fmt: skip
+def _cast(prims, crops, intr, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, color, labels,
+          dz, row_valid):  # fmt: skip
     # every row in one thread: the two trials a benchmark runs at once on two cores would
     # only wait for each other's threads
     shades, names = _shades(prims)
+    fx, fy, cx, cy = intr
+    spans = _spans(prims, crops, fx, fy, cx, cy, zbuf.shape[0])
     return _cast_rows(
         prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, color, labels, dz,
         shades, names, 0, 1, row_valid,
@@ -328,13 +330,16 @@ def _cast(prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, colo
 
 
 @numba.njit(cache=True, error_model="numpy", parallel=True)
-def _cast_threads(prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, color,
+def _cast_threads(prims, crops, intr, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, color,
                   labels, dz, row_valid, threads):  # fmt: skip
     # the rows dealt out in turn to `threads` threads (interleaved, so that a fruit filling
-    # half the image is shared too); each pixel is computed by the same code as in `_cast`
+    # half the image is shared too), each computing its rows' spans in an array of its own;
+    # each pixel is computed by the same code as in `_cast`
     shades, names = _shades(prims)
+    fx, fy, cx, cy = intr
     valid = 0
     for t in numba.prange(threads):
+        spans = _spans(prims, crops, fx, fy, cx, cy, zbuf.shape[0], t, threads)
         valid += _cast_rows(
             prims, spans, xs, ys, xs32, inv_len, ambient, diffuse, bgr, zbuf, color, labels,
             dz, shades, names, t, threads, row_valid,
@@ -470,7 +475,7 @@ def _sphere_row(C0, C1, C2, R, dy, fx, cx, q0, q1):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _spans(prims, crops, fx, fy, cx, cy, height):
+def _spans(prims, crops, fx, fy, cx, cy, height, first=0, stride=1):
     """(n, H, 2) column spans [c0, c1) of each primitive per image row, inside its crop. A
     sphere (a leaf: its bounding sphere) wholly in front of the camera: the exact columns of
     its image on each row (`_sphere_row`). A capsule whose visible axis a-b (columns
@@ -479,7 +484,9 @@ def _spans(prims, crops, fx, fy, cx, cy, height):
     branch fills a small share of its bounding rectangle). A box: on each row, the columns of
     its section by that row's plane of rays (`_box_row`). Anything else: its crop. Every
     capsule's spans are then cut to the rays that meet the infinite cylinder round its axis
-    (`_cylinder_row`): the pieces' spheres are up to half as wide again as the capsule."""
+    (`_cylinder_row`): the pieces' spheres are up to half as wide again as the capsule.
+    Only rows first, first + stride, ... are computed (a thread's rows of `_cast_threads`),
+    the others left empty."""
     n = prims.shape[0]
     spans = np.zeros((n, height, 2), dtype=np.int64)
     for i in range(n):
@@ -491,13 +498,13 @@ def _spans(prims, crops, fx, fy, cx, cy, height):
             C0, C1, C2 = prim[P], prim[P + 1], prim[P + 2]
             R = prim[P + 3] if kind == SPHERE else np.sqrt(prim[P + 7])
             if C2 - R > 1e-6:
-                for row in range(r0, r1):
+                for row in range(_first_row(r0, first, stride), r1, stride):
                     w0, w1 = _sphere_row(C0, C1, C2, R, (row - cy) / fy, fx, cx, c0, c1)
                     spans[i, row, 0], spans[i, row, 1] = w0, w1
                 done = True
         elif kind == BOX:
             corners = _box_corners(prim)
-            for row in range(r0, r1):
+            for row in range(_first_row(r0, first, stride), r1, stride):
                 w0, w1 = _box_row(corners, (row - cy) / fy, fx, cx, c0, c1)
                 spans[i, row, 0], spans[i, row, 1] = w0, w1
             done = True
@@ -513,7 +520,7 @@ def _spans(prims, crops, fx, fy, cx, cy, height):
                 if a2 + (j + 0.5) / k * d2 - big <= 1e-6:
                     done = False
             if done:
-                for row in range(r0, r1):
+                for row in range(_first_row(r0, first, stride), r1, stride):
                     spans[i, row, 0] = c1
                     spans[i, row, 1] = c0
                 for j in range(k):
@@ -522,21 +529,27 @@ def _spans(prims, crops, fx, fy, cx, cy, height):
                     v0, v1 = _interval(my, mz, big, fy, cy)
                     w0 = r0 if v0 == -np.inf else max(r0, int(np.floor(v0)) - 1)
                     w1 = r1 if v1 == np.inf else min(r1, int(np.ceil(v1)) + 2)
-                    for row in range(w0, w1):
+                    for row in range(_first_row(w0, first, stride), w1, stride):
                         q0, q1 = _sphere_row(mx, my, mz, big, (row - cy) / fy, fx, cx, c0, c1)
                         if q1 > q0:
                             spans[i, row, 0] = min(spans[i, row, 0], q0)
                             spans[i, row, 1] = max(spans[i, row, 1], q1)
         if not done:
-            for row in range(r0, r1):
+            for row in range(_first_row(r0, first, stride), r1, stride):
                 spans[i, row, 0] = c0
                 spans[i, row, 1] = c1
         if kind == CAPSULE:
-            for row in range(r0, r1):
+            for row in range(_first_row(r0, first, stride), r1, stride):
                 w0, w1 = _cylinder_row(prim, (row - cy) / fy, fx, cx)
                 spans[i, row, 0] = max(spans[i, row, 0], w0)
                 spans[i, row, 1] = min(spans[i, row, 1], w1)
     return spans
+
+
+@numba.njit(cache=True, inline="always")
+def _first_row(r0, first, stride):
+    # the first row >= r0 of the rows first, first + stride, ...
+    return r0 + (first - r0) % stride
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -692,7 +705,6 @@ def cast(
     crops = np.ascontiguousarray(crops, dtype=np.int64).reshape(-1, 4)
     fx, fy, cx, cy = (float(v) for v in intrinsics)
     H, W = len(ys), len(xs)
-    spans = _spans(prims, crops, fx, fy, cx, cy, H)
     zbuf = np.empty((H, W))
     color = np.empty((H, W, 3), dtype=np.uint8)
     labels = np.empty((H, W), dtype=np.int32)
@@ -702,7 +714,8 @@ def cast(
     diffuse = float(1.0 - ambient)
     dz = (float(depth_range[0]), float(depth_range[1]))
     row_valid = np.empty(H, dtype=np.int64)
-    args = (prims, spans, xs, ys, xs32, inv_len, float(ambient), diffuse, bgr, zbuf, color, labels)
+    args = (prims, crops, (fx, fy, cx, cy), xs, ys, xs32, inv_len, float(ambient), diffuse, bgr,
+            zbuf, color, labels)  # fmt: skip
     threads = render_threads() if threads is None else int(threads)
     # numba's default thread pool (workqueue) takes one parallel call at a time: a frame that
     # finds it busy (another thread of this process rendering) is cast serially instead
