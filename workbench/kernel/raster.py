@@ -6,8 +6,10 @@ operations (no fastmath, IEEE division by zero as numpy's), so depth and labels 
 same to the last bit. The Lambert factor is the reference's formula rearranged to avoid
 divisions and square roots (see `_lam_sphere`), so it and numpy's BLAS reductions may round
 a shade differently: colour within the tolerance tests/test_raster.py states. Primitives are
-cast in the order given, each only over its pixel crop, and the nearest hit wins with a
-strict z-test (an earlier primitive keeps a tie), as in the reference.
+cast in the order given, each only over its row spans inside its pixel crop (`_spans`: a
+superset of the pixels its test can hit, so the same pixels as casting the whole crop), and
+the nearest hit wins with a strict z-test (an earlier primitive keeps a tie), as in the
+reference.
 
 Every per-pixel loop runs over unsigned indices (`range(np.uint64(c0), np.uint64(c1))`):
 with signed ones numba wraps negative indices round, a select per access that stops the
