@@ -86,7 +86,7 @@ def main() -> None:
     parser.add_argument("--scenes", type=int, default=10)
     parser.add_argument("--seed", type=int, default=0, help="first scene seed")
     parser.add_argument(
-        "--against", type=Path, help="another checkout, its raster and normal kernels"
+        "--against", type=Path, help="another checkout: its camera, raster and normal modules"
     )
     args = parser.parse_args()
     classes = None if args.against is None else cameras(args.against)

@@ -472,8 +472,16 @@ def _sphere_row(C0, C1, C2, R, dy, fx, cx, q0, q1):
     sq = np.sqrt(D)
     lo = (-B + sq) / (2.0 * A)  # A < 0: this is the smaller root
     hi = (-B - sq) / (2.0 * A)
-    u0, u1 = cx + fx * lo, cx + fx * hi
-    return max(q0, int(np.floor(u0)) - 1), min(q1, int(np.ceil(u1)) + 2)
+    return _columns(lo, hi, fx, cx, q0, q1)
+
+
+@numba.njit(cache=True, inline="always")
+def _columns(lo, hi, fx, cx, q0, q1):
+    # the columns [c0, c1) within [q0, q1) whose rays' dx lie in [lo, hi], with a pixel of
+    # margin each side (clamped before the conversion to integers: lo and hi may be huge)
+    c0 = min(max(np.floor(cx + fx * lo) - 1.0, float(q0)), float(q1))
+    c1 = min(max(np.ceil(cx + fx * hi) + 2.0, float(q0)), float(q1))
+    return int(c0), int(c1)
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -567,7 +575,7 @@ def _cylinder_row(prim, dy, fx, cx):
     baba, baoa = prim[P + 9], prim[P + 10]
     r = prim[P + 12] * (1.0 + 1e-4) + 1e-7
     c = baba * (p00 * p00 + p01 * p01 + p02 * p02) - baoa * baoa - r * r * baba
-    wide = (-(1 << 62), 1 << 62)
+    wide = (-(1 << 62), 1 << 62)  # no bound
     if not c > 0.0:
         return wide
     g = ba1 * dy + ba2  # ba . d = ba0 dx + g on this row; oa . d = -(p00 dx + q)
@@ -582,9 +590,7 @@ def _cylinder_row(prim, dy, fx, cx):
         return 0, 0
     root = np.sqrt(disc)
     lo, hi = (-h1 + root) / (2.0 * h2), (-h1 - root) / (2.0 * h2)  # h2 < 0: lo <= hi
-    c0 = np.floor(cx + fx * max(lo, -1e12)) - 1.0
-    c1 = np.ceil(cx + fx * min(hi, 1e12)) + 2.0
-    return int(max(c0, -1e15)), int(min(c1, 1e15))
+    return _columns(lo, hi, fx, cx, wide[0], wide[1])
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -656,9 +662,7 @@ def _box_row(corners, dy, fx, cx, q0, q1):
                 lo, hi = min(lo, x / _EPS), max(hi, x / _EPS)
     if not lo <= hi:
         return q0, q0
-    c0 = min(max(np.floor(cx + fx * lo) - 1.0, float(q0)), float(q1))
-    c1 = min(max(np.ceil(cx + fx * hi) + 2.0, float(q0)), float(q1))
-    return int(c0), int(c1)
+    return _columns(lo, hi, fx, cx, q0, q1)
 
 
 def inverse_ray_lengths(xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
