@@ -514,8 +514,9 @@ def _spans(prims, crops, fx, fy, cx, cy, height, first=0, stride=1):
                 done = True
         elif kind == BOX:
             corners = _box_corners(prim)
+            scratch = np.empty((3, 20))  # _box_row's working rows, made once per box
             for row in range(_first_row(r0, first, stride), r1, stride):
-                w0, w1 = _box_row(corners, (row - cy) / fy, fx, cx, c0, c1)
+                w0, w1 = _box_row(corners, (row - cy) / fy, fx, cx, c0, c1, scratch)
                 spans[i, row, 0], spans[i, row, 1] = w0, w1
             done = True
         elif kind == CAPSULE and prim[P + 20] > 0.0:
@@ -620,7 +621,7 @@ def _box_corners(prim):
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _box_row(corners, dy, fx, cx, q0, q1):
+def _box_row(corners, dy, fx, cx, q0, q1, scratch):
     """Columns [c0, c1) of the image row at dy that can see the box of `corners` (8, 3; corner
     m has bit k set at the upper bound of axis k), within [q0, q1), a pixel of margin each side.
 
@@ -629,12 +630,11 @@ def _box_row(corners, dy, fx, cx, q0, q1):
     the hits' dx = x / z run between the extremes of x / z over that polygon cut to z >= _EPS,
     whose corners are the polygon's own in front and the two ends of its chord at z = _EPS. The
     chord's ends lie on the polygon's sides, and every segment joining two of its corners lies
-    inside it, so they are the extreme crossings of z = _EPS by those segments."""
-    f = np.empty(8)
+    inside it, so they are the extreme crossings of z = _EPS by those segments. `scratch`
+    (3, >= 20): room for the corners' plane values and the polygon's corners (x, z)."""
+    f, xs, zs = scratch[0], scratch[1], scratch[2]
     for m in range(8):
         f[m] = corners[m, 1] - dy * corners[m, 2]
-    xs = np.empty(20)  # the polygon's corners (x, z)
-    zs = np.empty(20)
     n = 0
     for a in range(8):
         for k in range(4):  # k < 3: the edge to the corner with bit k also set; 3: a itself
