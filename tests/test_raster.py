@@ -431,6 +431,74 @@ def test_the_first_span_of_a_row_is_z_tested_as_any_other(ts, start, label):
 @settings(max_examples=60, deadline=None, derandomize=True)
 @given(
     st.lists(
+        st.tuples(
+            st.one_of(st.floats(1e-6, 50.0), st.just(np.inf), st.just(np.nan)),
+            st.one_of(st.floats(1e-6, 50.0), st.just(np.inf)),
+            st.integers(0, 4),
+        ),
+        min_size=1,
+        max_size=40,
+    ),
+    st.integers(0, 5),
+)
+def test_the_masked_z_test_keeps_what_the_scalar_one_keeps(pixels, start):
+    # the z-test vectorised with masked stores (AVX-512 machines) against the scalar loop, over
+    # a row already drawn to (its z so far and winners) with ties, inf and NaN among the hits
+    W = start + len(pixels) + 2
+    t_new, z_so_far, winners = (np.array(v) for v in zip(*pixels, strict=True))
+    c0, c1 = start, start + len(pixels)
+    trow = np.full(W, 3.0)
+    trow[c0:c1] = t_new
+    lrow = np.linspace(0.0, 1.0, W)
+    rows = []
+    for fn in (raster._ztest_scalar, raster._ztest_masked):
+        zrow, lam, win = np.full(W, np.inf), np.full(W, -1.0), np.zeros(W, dtype=np.int32)
+        zrow[c0:c1], win[c0:c1] = z_so_far, winners
+        fn(7, c0, c1, trow, lrow, zrow, lam, win)
+        rows.append((zrow, lam, win))
+    (z0, lam0, w0), (z1, lam1, w1) = rows
+    assert z0.tobytes() == z1.tobytes()
+    np.testing.assert_array_equal(w0, w1)
+    assert lam0.tobytes() == lam1.tobytes()
+    assert (w0 == 7).sum() == np.count_nonzero(t_new < z_so_far)  # strict: a tie is not taken
+
+
+def test_the_z_test_is_chosen_by_the_compile_targets_features(monkeypatch):
+    from numba.core import config
+
+    monkeypatch.setattr(config, "CPU_FEATURES", "+avx,+avx2,+fma,-avx512f")
+    assert not raster._masked_stores_are_cheap()
+    monkeypatch.setattr(config, "CPU_FEATURES", "+avx2,+avx512f,+avx512vl")
+    assert raster._masked_stores_are_cheap()
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(st.integers(0, 2**32 - 1), st.integers(1, 40), st.integers(0, 5))
+def test_the_masked_capsule_ends_hit_what_the_scalar_ones_hit(seed, width, start):
+    # the end-sphere pass vectorised with masked stores (AVX-512 machines) against the scalar
+    # loop: only the flagged pixels written, each with the same t (inf where it misses)
+    rng = np.random.default_rng(seed)
+    prim = np.zeros(raster.PRIM_COLUMNS)
+    prim[raster.P : raster.P + 6] = rng.uniform(-0.3, 0.3, 6) + [0, 0, 0.5, 0, 0, 0.6]
+    prim[raster.P + 13] = rng.uniform(0.0, 0.05) ** 2
+    W = start + width + 2
+    xs = rng.uniform(-0.6, 0.6, W)
+    cap = rng.random(W) < 0.4
+    lrow = (rng.random(W) < 0.5).astype(np.float64)  # which end, as the body pass leaves it
+    rows = []
+    for fn in (raster._capsule_ends_scalar, raster._capsule_ends_masked):
+        trow = np.full(W, -2.0)
+        fn(prim, xs, 0.1, start, start + width, trow, lrow, cap)
+        rows.append(trow)
+    assert rows[0].tobytes() == rows[1].tobytes()
+    inside = np.zeros(W, dtype=bool)
+    inside[start : start + width] = cap[start : start + width]
+    assert np.all(rows[0][~inside] == -2.0)
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(
+    st.lists(
         st.lists(
             st.one_of(st.floats(0.05, 12.0), st.just(np.inf), st.just(np.nan), st.just(-np.inf)),
             min_size=5,

@@ -15,7 +15,9 @@ Every per-pixel loop runs over unsigned indices (`range(np.uint64(c0), np.uint64
 with signed ones numba wraps negative indices round, a select per access that stops the
 compiler from vectorising the loop (four times slower). Loops whose writes are conditional
 keep a signed range, so stay scalar: vectorised, their writes become masked stores, slower
-than the scalar loop on the workbench's CPU.
+than the scalar loop with AVX2's. Two of them, the z-test of every span and the capsules'
+end spheres, have both forms, chosen by the CPU numba compiles for: with AVX-512 (whose
+masked stores cost as plain ones) the vectorised (`_ztest`, `_capsule_ends`).
 
 Packed primitive rows (float64, `PRIM_COLUMNS` wide), by kind:
 - SPHERE: C (3), r, c = C.C - r^2;
@@ -50,6 +52,22 @@ _THREAD_POOL = THREAD_POOL  # held while a frame is cast or its noise drawn by n
 # renders (the Dask workers get their share of the cores). Not NUMBA_NUM_THREADS: numba reads
 # that again at every compilation and refuses a value other than the one it launched with.
 RENDER_THREADS_ENV = "WORKBENCH_RENDER_THREADS"
+
+
+def _masked_stores_are_cheap() -> bool:
+    """Whether numba compiles for a CPU with AVX-512 (its masked stores cost as plain ones):
+    the features numba's code generator targets ($NUMBA_CPU_FEATURES, else the host's)."""
+    from numba.core import codegen, config
+
+    features = config.CPU_FEATURES
+    if features is None:
+        features = codegen.get_host_cpu_features()  # as numba's code generator reads them
+    return "+avx512f" in features.split(",")
+
+
+# numba freezes a global when it compiles a caller, and keys its cache by the target CPU, so
+# each machine casts with the loops its CPU runs fastest (the same values either way)
+_MASKED = _masked_stores_are_cheap()
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -121,9 +139,8 @@ def _row_capsule(prim, xs, dy, inv_len, c0, c1, trow, lrow, cap):
     # vectorises), then the end spheres only at the pixels whose ray meets the infinite
     # cylinder outside the body (near the ends: a few per row), with the same expressions
     p00, p01, p02 = prim[P], prim[P + 1], prim[P + 2]
-    p10, p11, p12 = prim[P + 3], prim[P + 4], prim[P + 5]
     ba0, ba1, ba2 = prim[P + 6], prim[P + 7], prim[P + 8]
-    baba, baoa, c, rr = prim[P + 9], prim[P + 10], prim[P + 11], prim[P + 13]
+    baba, baoa, c = prim[P + 9], prim[P + 10], prim[P + 11]
     oa0, oa1, oa2 = -p00, -p01, -p02
     inv_r, inv_baba = 1.0 / prim[P + 12], 1.0 / baba
     for col in range(np.uint64(c0), np.uint64(c1)):
@@ -141,22 +158,55 @@ def _row_capsule(prim, xs, dy, inv_len, c0, c1, trow, lrow, cap):
         first = y <= 0.0
         trow[col] = t_body if body else np.inf
         lrow[col] = first  # which end sphere, read by the second pass
-    for col in range(c0, c1):  # signed: sparse, so kept scalar (see the module docstring)
-        if not cap[col]:
-            continue
-        dx = xs[col]
-        rdrd = dx * dx + dy * dy + 1.0
-        first = lrow[col] != 0.0
-        pcx = p00 if first else p10
-        pcy = p01 if first else p11
-        pcz = p02 if first else p12
-        bb = -(dx * pcx + dy * pcy + pcz)
-        cc = pcx * pcx + pcy * pcy + pcz * pcz - rr
-        hh = bb * bb - rdrd * cc
-        t_cap = (-bb - np.sqrt(hh)) / rdrd
-        trow[col] = t_cap if (hh >= 0.0) & (t_cap > _EPS) else np.inf
+    _capsule_ends(prim, xs, dy, c0, c1, trow, lrow, cap)
     for col in range(np.uint64(c0), np.uint64(c1)):
         lrow[col] = _lam_capsule(prim, inv_r, inv_baba, xs[col], dy, trow[col], inv_len[col])
+
+
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def _capsule_end(dx, dy, first, p0, p1, rr):
+    # t of the ray (dx, dy, 1) on a capsule's end sphere (radius^2 rr) round p0 if `first`,
+    # else p1 (inf: a miss)
+    pcx = p0[0] if first else p1[0]
+    pcy = p0[1] if first else p1[1]
+    pcz = p0[2] if first else p1[2]
+    rdrd = dx * dx + dy * dy + 1.0
+    bb = -(dx * pcx + dy * pcy + pcz)
+    cc = pcx * pcx + pcy * pcy + pcz * pcz - rr
+    hh = bb * bb - rdrd * cc
+    t_cap = (-bb - np.sqrt(hh)) / rdrd
+    return t_cap if (hh >= 0.0) & (t_cap > _EPS) else np.inf
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _capsule_ends_scalar(prim, xs, dy, c0, c1, trow, lrow, cap):
+    # the end spheres at the span's pixels flagged in `cap` (a few per row): a signed range,
+    # so scalar (see the module docstring)
+    p0, p1, rr = (
+        (prim[P], prim[P + 1], prim[P + 2]),
+        (prim[P + 3], prim[P + 4], prim[P + 5]),
+        prim[P + 13],
+    )
+    for col in range(c0, c1):
+        if cap[col]:
+            trow[col] = _capsule_end(xs[col], dy, lrow[col] != 0.0, p0, p1, rr)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _capsule_ends_masked(prim, xs, dy, c0, c1, trow, lrow, cap):
+    # `_capsule_ends_scalar` vectorised with masked stores (AVX-512): with the masked z-test
+    # a frame 0.875x the scalar pair (scripts/render_ab.py, Zen 5)
+    p0, p1, rr = (
+        (prim[P], prim[P + 1], prim[P + 2]),
+        (prim[P + 3], prim[P + 4], prim[P + 5]),
+        prim[P + 13],
+    )
+    for col in range(np.uint64(c0), np.uint64(c1)):
+        if cap[col]:
+            trow[col] = _capsule_end(xs[col], dy, lrow[col] != 0.0, p0, p1, rr)
+
+
+_capsule_ends = _capsule_ends_masked if _MASKED else _capsule_ends_scalar
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -350,16 +400,32 @@ def _cast_threads(prims, crops, intr, xs, ys, xs32, inv_len, ambient, diffuse, b
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _ztest(k, c0, c1, trow, lrow, zrow, lam, win):
+def _ztest_scalar(k, c0, c1, trow, lrow, zrow, lam, win):
     # the nearest hit so far over a span (strict: a tie stays with the earlier primitive).
     # Scalar on purpose (a signed range): vectorised, the three conditional writes become
-    # masked stores, slower than this loop on the workbench's CPU.
+    # masked stores, which AVX2 (vmaskmov) makes slower than this loop.
     for col in range(c0, c1):
         t = trow[col]
         if t < zrow[col]:
             zrow[col] = t
             lam[col] = lrow[col]
             win[col] = k
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _ztest_masked(k, c0, c1, trow, lrow, zrow, lam, win):
+    # `_ztest_scalar` over unsigned indices, which the compiler vectorises with masked
+    # stores: with AVX-512's (a mask register per store) a frame took 0.92x the scalar
+    # loop's time (scripts/render_ab.py, Zen 5)
+    for col in range(np.uint64(c0), np.uint64(c1)):
+        t = trow[col]
+        if t < zrow[col]:
+            zrow[col] = t
+            lam[col] = lrow[col]
+            win[col] = k
+
+
+_ztest = _ztest_masked if _MASKED else _ztest_scalar
 
 
 @numba.njit(cache=True, error_model="numpy")
