@@ -496,28 +496,36 @@ def test_the_masked_capsule_ends_hit_what_the_scalar_ones_hit(seed, width, start
     assert np.all(rows[0][~inside] == -2.0)
 
 
-@settings(max_examples=60, deadline=None, derandomize=True)
+@settings(max_examples=80, deadline=None, derandomize=True)
 @given(
     st.lists(
-        st.lists(
+        st.tuples(
             st.one_of(st.floats(0.05, 12.0), st.just(np.inf), st.just(np.nan), st.just(-np.inf)),
-            min_size=5,
-            max_size=5,
+            st.integers(1, 40),
         ),
         min_size=1,
-        max_size=6,
+        max_size=12,
     ),
+    st.integers(1, 6),
     st.sampled_from([10.0, np.inf]),
 )
-def test_the_noisy_depth_pass_is_numpys_formula_on_its_valid_pixels(rows, d_max):
+def test_the_noisy_depth_pass_is_numpys_formula_on_its_valid_pixels(runs, n_rows, d_max):
     # the pass finds the runs of valid pixels (finite, within [0.1, d_max]) and gives the
-    # m-th of them, row-major, z + noise[m] (k z^2): numpy's masked formula, bit for bit
-    zbuf = np.array(rows, dtype=np.float64)
+    # m-th of them, row-major, z + noise[m] (k z^2): numpy's masked formula, bit for bit.
+    # Runs of one value up to 40 long (longer than a vector), cut into rows anywhere.
+    values = np.concatenate([np.full(length, z) for z, length in runs])
+    values += np.linspace(0.0, 1e-3, len(values))  # a different z at each pixel of a run
+    width = max(1, len(values) // n_rows)
+    zbuf = values[: width * (len(values) // width)].reshape(-1, width)
     valid = np.isfinite(zbuf) & (zbuf >= 0.1) & (zbuf <= d_max)
-    noise = np.random.default_rng(len(rows)).standard_normal(int(valid.sum()), np.float32)
+    noise = np.random.default_rng(len(runs)).standard_normal(int(valid.sum()), np.float32)
     expected = np.zeros(zbuf.shape, dtype=np.float32)
     zv = zbuf[valid]
     expected[valid] = zv + noise * (0.01 * zv * zv)
     depth = np.full(zbuf.shape, -1.0, dtype=np.float32)
     raster._depth(zbuf, 0.1, d_max, noise, 0.01, depth)
     assert depth.tobytes() == expected.tobytes()
+    starts = np.concatenate([[0], np.cumsum(valid.sum(axis=1))[:-1]]).astype(np.int64)
+    shared = np.full(zbuf.shape, -1.0, dtype=np.float32)
+    raster._depth_threads(zbuf, 0.1, d_max, noise, 0.01, shared, starts, 2)
+    assert shared.tobytes() == expected.tobytes()

@@ -444,9 +444,9 @@ def _zfirst(k, c0, c1, trow, lrow, zrow, lam, win):
 @numba.njit(cache=True, error_model="numpy")
 def _depth(zbuf, d_min, d_max, noise, k, depth):
     # depth[valid] = z + noise * (k z^2) in float64, stored as float32 (the reference's
-    # order); the noise is drawn in the valid pixels' row-major order. Without branches on
-    # the pixel: the valid pixels' pattern is the image's, and a mispredicted branch per edge
-    # pixel cost more than the arithmetic (x4 on a scattered pattern).
+    # order); the noise is drawn in the valid pixels' row-major order. By runs of valid
+    # pixels (`_depth_row`): a branch per run, not per pixel, so a rendered image's long runs
+    # cost little; a scattered pattern (a run every pixel or two) would mispredict often.
     n = noise.shape[0]
     if n == 0:
         for row in range(zbuf.shape[0]):
@@ -456,21 +456,39 @@ def _depth(zbuf, d_min, d_max, noise, k, depth):
                 depth[row, col] = np.float32(z) if valid else np.float32(0.0)
         return
     j = 0
+    flags = np.empty(zbuf.shape[1] + 1, dtype=np.bool_)
     for row in range(zbuf.shape[0]):
-        j = _depth_row(zbuf, row, d_min, d_max, noise, k, depth, j)
+        j = _depth_row(zbuf, row, d_min, d_max, noise, k, depth, j, flags)
 
 
 @numba.njit(cache=True, error_model="numpy", inline="always")
-def _depth_row(zbuf, row, d_min, d_max, noise, k, depth, j):
-    # one row of the noisy pass, its first valid pixel taking noise[j]; returns the j after it
-    n = noise.shape[0]
-    for col in range(zbuf.shape[1]):
-        z = zbuf[row, col]
-        valid = (z >= d_min) & (z <= d_max) & np.isfinite(z)
-        x = np.float64(noise[min(j, n - 1)])
-        value = np.float32(z + x * (k * z * z))
-        depth[row, col] = value if valid else np.float32(0.0)
-        j += valid
+def _depth_row(zbuf, row, d_min, d_max, noise, k, depth, j, flags):
+    # one row of the noisy pass, its first valid pixel taking noise[j]; returns the j after it.
+    # By runs: a run of valid pixels takes consecutive normals, so its loop carries no index
+    # and vectorises; the runs are found on flags computed first (vectorised; `flags`: room
+    # for W + 1, the last a sentinel). Per pixel with a carried index the pass took twice as
+    # long (0.25 -> 0.12 ms a frame on two threads; a frame 0.92x, scripts/render_ab.py).
+    zrow, drow = zbuf[row], depth[row]
+    W = zrow.shape[0]
+    for col in range(np.uint64(W)):
+        z = zrow[col]
+        flags[col] = (z >= d_min) & (z <= d_max) & np.isfinite(z)
+    flags[W] = False
+    col = 0
+    while col < W:
+        c0 = col
+        while not flags[col] and col < W:
+            col += 1
+        for c in range(np.uint64(c0), np.uint64(col)):
+            drow[c] = np.float32(0.0)
+        c0 = col
+        while flags[col]:
+            col += 1
+        base = np.uint64(j) - np.uint64(c0)
+        for c in range(np.uint64(c0), np.uint64(col)):
+            z = zrow[c]
+            drow[c] = np.float32(z + np.float64(noise[base + c]) * (k * z * z))
+        j += col - c0
     return j
 
 
@@ -478,8 +496,9 @@ def _depth_row(zbuf, row, d_min, d_max, noise, k, depth, j):
 def _depth_rows(zbuf, d_min, d_max, noise, k, depth, starts, first, stride):
     # `_depth` over rows first, first + stride, ...: row r's first valid pixel takes
     # noise[starts[r]] (the valid pixels before it, row-major), the same normal as in `_depth`
+    flags = np.empty(zbuf.shape[1] + 1, dtype=np.bool_)
     for row in range(first, zbuf.shape[0], stride):
-        _depth_row(zbuf, row, d_min, d_max, noise, k, depth, starts[row])
+        _depth_row(zbuf, row, d_min, d_max, noise, k, depth, starts[row], flags)
 
 
 @numba.njit(cache=True, error_model="numpy", parallel=True)
