@@ -9,9 +9,9 @@ operation, with two functions it gets from CPython rather than from the C librar
 - `x ** 2` on floats is libm's pow, not x * x (they differ about once in 1200 squares):
   `math.pow` with an exponent numba cannot see as a constant (LLVM would fold pow(x, 2.0)
   into x * x), passed in as `two`.
-numpy's `np.mod` is `fmod` plus a sign fix (`_py_mod`), and its `arccos` on a float is libm's
-acos, as `math.acos` is here. The tests compare this with the reference on random and singular
-poses.
+numpy's `np.mod` is `fmod` plus a sign fix (`_py_mod`); the reference's acos is `math.acos`,
+libm's, as here (numpy's arccos is not libm's on a CPU with AVX-512, where numpy has its own
+loop). The tests compare this with the reference on random and singular poses.
 """
 
 from __future__ import annotations

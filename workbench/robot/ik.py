@@ -78,7 +78,10 @@ def wrap_to_pi(q: np.ndarray) -> np.ndarray:
 def _clamped_acos(c: float, tol: float = _ACOS_TOLERANCE) -> float | None:
     if abs(c) > 1.0 + tol:
         return None
-    return float(np.arccos(np.clip(c, -1.0, 1.0)))
+    # math.acos is the C library's; numpy's arccos is not where numpy has an AVX-512 loop of
+    # its own (it differs in the last bit on 1 value in 10 there), and the compiled IK
+    # (workbench.kernel.ik) is this function with libm's acos
+    return math.acos(min(max(c, -1.0), 1.0))
 
 
 def solve_ik(
