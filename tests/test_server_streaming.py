@@ -5,6 +5,8 @@ through viser's protocol with the stub client of test_server_session (no browser
 from __future__ import annotations
 
 import math
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -106,10 +108,24 @@ def test_streamed_plots_end_with_the_whole_servo_history(tab):
     assert np.allclose(t, h.t) and np.allclose(e, np.nan_to_num(h.e_px))
 
 
-def test_cancel_stops_the_servo_and_the_page_plans_again(tab):
+def test_cancel_stops_the_servo_and_the_page_plans_again(tab, monkeypatch):
+    # the servo is held at its first progress report until cancelled, so that it surely still
+    # runs when Cancel shows and is pressed (a small-camera servo can end sooner)
     client, session = tab
     _plan(session)
     session.last_servo = None
+    show, held = session.run_panel.show, threading.Event()
+
+    def hold_until_cancelled(*args, **kwargs):
+        job = session.jobs.running
+        if not held.is_set() and job is not None:
+            held.set()
+            deadline = time.monotonic() + WAIT_S
+            while not job.token.cancelled and time.monotonic() < deadline:
+                time.sleep(0.02)
+        return show(*args, **kwargs)
+
+    monkeypatch.setattr(session.run_panel, "show", hold_until_cancelled)
     n = len(session.jobs.history)
     client.click(session.controls.buttons["Servo"])
     job = _job(session, "servo", n)
