@@ -8,15 +8,19 @@ speed drifts within minutes the ratio is the measurement.
 Without `--against`: `RGBDCamera.render` against round 6's route (the numpy packer
 `_pack_reference`, the noise drawn in the serial depth loop). With it: this checkout's
 `workbench/perception/camera.py` with its `kernel/raster.py` and `normal.py` against the other
-checkout's, all loaded from their files as separate modules, so that both sides are loaded
-alike (the same files on both sides measure 1.00x).
+checkout's, all loaded as separate modules from copies of their files (`private_copy`), so
+that both sides are loaded alike (the same files on both sides measure 1.00x) and neither
+checkout's own numba cache is touched.
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import importlib.util
+import shutil
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -63,9 +67,33 @@ def raster_from(kernel_dir: Path, tag: str):
     return raster_module
 
 
+LOADED_FILES = (
+    "workbench/kernel/raster.py",
+    "workbench/kernel/normal.py",
+    "workbench/perception/camera.py",
+)
+
+
+def private_copy(root: Path) -> Path:
+    """A copy of the checkout's files that this script loads, in a directory of their own under
+    the temp directory (kept between runs, mtimes kept, so numba's cache of them stays valid).
+    numba caches a function beside its source under the module name it was loaded with: loaded
+    from the checkout itself, a later `workbench pick` there failed to load its own kernels
+    (ModuleNotFoundError: 'raster_other')."""
+    digest = hashlib.sha1(str(root.resolve()).encode()).hexdigest()[:12]
+    dest = Path(tempfile.gettempdir()) / "render_ab" / digest
+    for rel in LOADED_FILES:
+        target = dest / rel
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(root / rel, target)
+    return dest
+
+
 def camera_from(root: Path, tag: str):
     """The camera class of the checkout at `root`: its perception/camera.py's `RGBDCamera`,
-    rendering with its own raster and normal kernels (all loaded from its files)."""
+    rendering with its own raster and normal kernels (all loaded from copies of its files,
+    `private_copy`)."""
+    root = private_copy(root)
     kernel = raster_from(root / "workbench" / "kernel", tag)
     camera_module = module_from(root / "workbench" / "perception" / "camera.py", f"camera_{tag}")
 
