@@ -467,7 +467,7 @@ def _depth_row(zbuf, row, d_min, d_max, noise, k, depth, j, flags):
     # By runs: a run of valid pixels takes consecutive normals, so its loop carries no index
     # and vectorises; the runs are found on flags computed first (vectorised; `flags`: room
     # for W + 1, the last a sentinel). Per pixel with a carried index the pass took twice as
-    # long (0.25 -> 0.12 ms a frame on two threads; a frame 0.92x, scripts/render_ab.py).
+    # long (alone 0.27 -> 0.12 ms on two threads; a frame 0.92x, scripts/render_ab.py).
     zrow, drow = zbuf[row], depth[row]
     W = zrow.shape[0]
     for col in range(np.uint64(W)):
