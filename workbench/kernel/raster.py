@@ -178,15 +178,21 @@ def _capsule_end(dx, dy, first, p0, p1, rr):
     return t_cap if (hh >= 0.0) & (t_cap > _EPS) else np.inf
 
 
-@numba.njit(cache=True, error_model="numpy")
-def _capsule_ends_scalar(prim, xs, dy, c0, c1, trow, lrow, cap):
-    # the end spheres at the span's pixels flagged in `cap` (a few per row): a signed range,
-    # so scalar (see the module docstring)
-    p0, p1, rr = (
+@numba.njit(cache=True, inline="always")
+def _ends(prim):
+    # a packed capsule's end-sphere centres p0, p1 (camera frame) and radius^2
+    return (
         (prim[P], prim[P + 1], prim[P + 2]),
         (prim[P + 3], prim[P + 4], prim[P + 5]),
         prim[P + 13],
     )
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _capsule_ends_scalar(prim, xs, dy, c0, c1, trow, lrow, cap):
+    # the end spheres at the span's pixels flagged in `cap` (a few per row): a signed range,
+    # so scalar (see the module docstring)
+    p0, p1, rr = _ends(prim)
     for col in range(c0, c1):
         if cap[col]:
             trow[col] = _capsule_end(xs[col], dy, lrow[col] != 0.0, p0, p1, rr)
@@ -196,11 +202,7 @@ def _capsule_ends_scalar(prim, xs, dy, c0, c1, trow, lrow, cap):
 def _capsule_ends_masked(prim, xs, dy, c0, c1, trow, lrow, cap):
     # `_capsule_ends_scalar` vectorised with masked stores (AVX-512): with the masked z-test
     # a frame 0.875x the scalar pair (scripts/render_ab.py, Zen 5)
-    p0, p1, rr = (
-        (prim[P], prim[P + 1], prim[P + 2]),
-        (prim[P + 3], prim[P + 4], prim[P + 5]),
-        prim[P + 13],
-    )
+    p0, p1, rr = _ends(prim)
     for col in range(np.uint64(c0), np.uint64(c1)):
         if cap[col]:
             trow[col] = _capsule_end(xs[col], dy, lrow[col] != 0.0, p0, p1, rr)
