@@ -529,3 +529,21 @@ def test_the_noisy_depth_pass_is_numpys_formula_on_its_valid_pixels(runs, n_rows
     shared = np.full(zbuf.shape, -1.0, dtype=np.float32)
     raster._depth_threads(zbuf, 0.1, d_max, noise, 0.01, shared, starts, 2)
     assert shared.tobytes() == expected.tobytes()
+
+
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(
+    st.lists(
+        st.one_of(st.floats(0.05, 12.0), st.just(np.inf), st.just(np.nan), st.just(-np.inf)),
+        min_size=1,
+        max_size=90,
+    ),
+    st.sampled_from([10.0, np.inf]),
+)
+def test_the_noise_free_depth_is_z_on_the_valid_pixels_and_0_elsewhere(values, d_max):
+    zbuf = np.array(values, dtype=np.float64).reshape(1, -1)
+    valid = np.isfinite(zbuf) & (zbuf >= 0.1) & (zbuf <= d_max)
+    expected = np.where(valid, zbuf, 0.0).astype(np.float32)
+    depth = np.full(zbuf.shape, -1.0, dtype=np.float32)
+    raster._depth(zbuf, 0.1, d_max, np.zeros(0, np.float32), 0.01, depth)
+    assert depth.tobytes() == expected.tobytes()
